@@ -59,6 +59,7 @@ __all__ = [
     "numba_threads",
     "parse_values",
     "refine_search",
+    "refine_steps",
     "study_area",
 ]
 
@@ -716,6 +717,21 @@ def refine_search(shape, objective, *, budget=None, batch=2, patience=3):
     >>> best, len(seen) <= 48 // 3
     ((5, 1), True)
     """
+    steps = refine_steps(shape, budget=budget, batch=batch, patience=patience)
+    points = next(steps)
+    while True:
+        try:
+            points = steps.send(list(objective(points)))
+        except StopIteration as done:
+            return done.value
+
+
+def refine_steps(shape, *, budget=None, batch=2, patience=3):
+    """:func:`refine_search` as a generator, to drive several searches at once.
+
+    Yields the list of points of each stage and expects their scores back
+    through ``send``; returns ``(best, values)`` (in ``StopIteration.value``).
+    """
     shape = tuple(int(k) for k in shape)
     if not shape or min(shape) < 1:
         raise ValueError(f"shape must hold counts >= 1, got {shape}")
@@ -726,33 +742,29 @@ def refine_search(shape, objective, *, budget=None, batch=2, patience=3):
         budget = max(len(coarse), math.prod(shape) // 3)
     values = {}
 
-    def run(points):
-        new = [p for p in dict.fromkeys(points) if p not in values]
-        new = new[: max(0, budget - len(values))]
-        if new:
-            for p, v in zip(new, objective(new), strict=True):
-                v = math.nan if v is None else float(v)
-                values[p] = -math.inf if math.isnan(v) else v
-
     def best_point():
         return max(values, key=lambda p: (values[p], tuple(-i for i in p)))
 
-    run(coarse)
+    stage = coarse[:budget]
     stale = 0
-    while len(values) < budget:
+    best = None
+    while stage:
+        scores = yield stage
+        for p, v in zip(stage, scores, strict=True):
+            v = math.nan if v is None else float(v)
+            values[p] = -math.inf if math.isnan(v) else v
+        if best is not None:
+            stale = 0 if values[best_point()] > values[best] else stale + 1
         best = best_point()
         settled = all(q in values for q in _neighbours(best, shape))
-        if stale >= patience and settled:
+        if len(values) >= budget or (stale >= patience and settled):
             break
         rest = [
             p for p in itertools.product(*(range(k) for k in shape)) if p not in values
         ]
-        if not rest:
-            break
-        pred = _predict(values, rest, shape)
-        order = np.argsort(-pred, kind="stable")
-        run([rest[i] for i in order[:batch]])
-        stale = 0 if values[best_point()] > values[best] else stale + 1
+        pred = _predict(values, rest, shape) if rest else []
+        order = np.argsort(-np.asarray(pred), kind="stable")
+        stage = [rest[i] for i in order[: min(batch, budget - len(values))]]
     return best_point(), values
 
 
@@ -891,28 +903,48 @@ class Sweep:
     def search(self, *, budget=None, progress=None):
         """Calibrate each area, and the mean over areas, by :func:`refine_search`.
 
-        Each stage of the search runs as one batch (in parallel on a cluster).
+        The searches advance together: each round runs the next stage of every
+        search as one batch, so a cluster has the points of all areas to work
+        on at once.
 
         Returns
         -------
         dict of str to int
             Grid points evaluated for each area (and ``"joint"``).
         """
-        targets = [(a.name, [a]) for a in self.areas]
+        targets = {a.name: [a] for a in self.areas}
         if len(self.areas) > 1:
-            targets.append(("joint", self.areas))
-        counts = {}
-        for name, areas in targets:
-
-            def objective(points, areas=areas):
-                self.run(points, areas=areas, progress=progress)
-                return [
-                    float(np.mean([_accuracy(self.results[a.name][p]) for a in areas]))
+            targets["joint"] = self.areas
+        searches, asked, counts = {}, {}, {}
+        for name in targets:
+            searches[name] = refine_steps(self.grid.shape, budget=budget)
+            asked[name] = next(searches[name])
+        while asked:
+            wanted = {}
+            for name, points in asked.items():
+                for area in targets[name]:
+                    for p in points:
+                        wanted.setdefault(p, {})[area.name] = area
+            runs = []
+            for p, areas in wanted.items():
+                runs += self.runs([p], areas=list(areas.values()))
+            it = self.iter_runs(runs)
+            for _ in it if progress is None else progress(it, len(runs)):
+                pass
+            for name, points in list(asked.items()):
+                scores = [
+                    float(
+                        np.mean(
+                            [_accuracy(self.results[a.name][p]) for a in targets[name]]
+                        )
+                    )
                     for p in points
                 ]
-
-            _, seen = refine_search(self.grid.shape, objective, budget=budget)
-            counts[name] = len(seen)
+                try:
+                    asked[name] = searches[name].send(scores)
+                except StopIteration as done:
+                    counts[name] = len(done.value[1])
+                    del asked[name]
         return counts
 
     # -- outputs

@@ -210,9 +210,16 @@ def main(argv=None):
         except (ValueError, TypeError, OSError) as exc:
             print(f"{PROG}: error: {exc}", file=sys.stderr)
             return 1
+        except Exception as exc:
+            if type(exc).__name__ != "KilledWorker":
+                raise
+            print(f"{PROG}: error: {exc} (see --scheduler logs)", file=sys.stderr)
+            return 1
     elapsed = time.perf_counter() - t0
     cals = sweep.write(args.margin, search_counts=counts)
     where = "serially" if args.serial else (args.scheduler or "on the local cluster")
+    if not sweep.ran:
+        where = "nothing new to run"
     print(f"{sweep.cached} cached, {sweep.ran} run ({where}, {elapsed:.1f} s)")
     for name, cal in cals.items():
         b, r = cal["best"], cal["near_best_ranges"]
