@@ -1,0 +1,545 @@
+"""Reports of the discovery loop: Markdown, PNG and JSON, written atomically.
+
+:func:`write_diagnosis` fills a folder with ``diagnosis.md``,
+``diagnosis.json``, ``error_map.png``, ``signals.png``, ``candidates.png``
+and ``patches.gpkg`` (the FP and FN patches with the mean covariates under
+them); :func:`write_comparison` with ``comparison.md``, ``comparison.json``,
+``ladder.png``, ``error_maps.png`` and ``per_failure.png``. Folders are
+filled as a hidden sibling and swapped in at the end
+(:class:`~landlab_dipm.io.OutputFolder`).
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import ListedColormap, to_rgba
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+
+from ..plotting import _save, hillshade, plot_error_classes
+from ..scoring import ERROR_CLASSES
+
+__all__ = [
+    "write_diagnosis",
+    "write_comparison",
+    "plot_signals",
+    "plot_candidates",
+    "plot_ladder",
+    "plot_error_maps",
+    "plot_per_failure",
+    "patch_tables",
+]
+
+
+def _fig(size):
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _fmt(value, spec=".1f"):
+    if value is None:
+        return "–"
+    if isinstance(value, float) and not np.isfinite(value):
+        return "–"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int | float):
+        return format(value, spec)
+    return str(value)
+
+
+def _p(value):
+    if value is None or not np.isfinite(value):
+        return "–"
+    return f"{value:.3g}" if value >= 0.001 else "< 0.001"
+
+
+# ------------------------------------------------------------------ plots
+
+
+def plot_signals(path, signals, *, top=16):
+    """Horizontal bars of the strongest signals (strength 1 = strong threshold)."""
+    rows = signals[:top][::-1]
+    fig = _fig((8.0, 0.35 * max(len(rows), 3) + 1.2))
+    ax = fig.add_subplot()
+    if not rows:
+        ax.text(0.5, 0.5, "no signal could be computed", ha="center", va="center")
+        ax.set_axis_off()
+        return _save(fig, path)
+    labels = [_signal_label(s) for s in rows]
+    values = [np.sign(s["effect_size"]) * s["strength"] for s in rows]
+    colours = ["#d7191c" if s["strong"] else "#999999" for s in rows]
+    ax.barh(range(len(rows)), values, color=colours)
+    ax.set_yticks(range(len(rows)), labels, fontsize=8)
+    for x in (-1, 1):
+        ax.axvline(x, color="k", lw=0.8, ls="--")
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlabel(
+        "signed strength (effect size over the strong-signal threshold and over "
+        "twice the null)"
+    )
+    ax.set_title("covariate signals (red: strong)")
+    return _save(fig, path)
+
+
+def _signal_label(s):
+    stat = s["statistic"]
+    if stat == "spearman_runout":
+        return f"{s['trait']} ~ runout error"[:70]
+    extra = f" [class {s['class']}]" if "class" in s else ""
+    return f"{s['covariate']} ({s.get('source', '')}): {stat}{extra}"
+
+
+def plot_candidates(path, candidates, *, threshold=2.0):
+    """Bars of the cross-validated gain of every candidate."""
+    rows = candidates[::-1]
+    fig = _fig((8.0, 0.4 * max(len(rows), 3) + 1.2))
+    ax = fig.add_subplot()
+    if not rows:
+        ax.text(0.5, 0.5, "no candidate", ha="center", va="center")
+        ax.set_axis_off()
+        return _save(fig, path)
+    gains = [
+        r["cv_gain"] if r.get("cv_gain") is not None else (r["in_sample_gain"] or 0.0)
+        for r in rows
+    ]
+    colours = ["#1a9641" if r["significant"] else "#bbbbbb" for r in rows]
+    ax.barh(range(len(rows)), gains, color=colours)
+    ax.set_yticks(range(len(rows)), [r["label"] for r in rows], fontsize=8)
+    ax.axvline(threshold, color="k", ls="--", lw=0.8)
+    ax.axvline(0, color="k", lw=0.5)
+    cv = all(r.get("cv_gain") is not None for r in rows)
+    ax.set_xlabel(
+        "cross-validated accuracy gain over the baseline (points)"
+        if cv
+        else "in-sample accuracy gain (points; no cross-validation possible)"
+    )
+    ax.set_title("candidate effects (green: significant)")
+    return _save(fig, path)
+
+
+def plot_ladder(path, ladder):
+    """Bars of the accuracy ladder of a comparison."""
+    fig = _fig((7.5, 3.8))
+    ax = fig.add_subplot()
+    acc = [r["accuracy_index"] or 0.0 for r in ladder]
+    colours = ["#bbbbbb", "#2b83ba", "#fdae61", "#1a9641"][: len(ladder)]
+    ax.bar(range(len(ladder)), acc, color=colours)
+    for i, a in enumerate(acc):
+        ax.text(i, a + 0.5, f"{a:.1f}", ha="center", va="bottom", fontsize=9)
+    ax.set_xticks(
+        range(len(ladder)), [r["step"] for r in ladder], fontsize=8, rotation=12
+    )
+    ax.set_ylabel("accuracy index (%)")
+    ax.set_ylim(0, min(100, max(acc) * 1.15 + 5))
+    ax.set_title("accuracy ladder")
+    return _save(fig, path)
+
+
+def _draw_classes(ax, classes, elevation, geo, title):
+    shape = geo.shape
+    extent = (
+        geo.x0 - geo.dx / 2,
+        geo.x0 + (shape[1] - 0.5) * geo.dx,
+        geo.y0 - geo.dx / 2,
+        geo.y0 + (shape[0] - 0.5) * geo.dx,
+    )
+    shade = hillshade(elevation, shape, geo.dx)
+    grey = ListedColormap(np.linspace(0.55, 1.0, 256)[:, None].repeat(3, axis=1))
+    ax.imshow(
+        np.ma.masked_invalid(shade),
+        cmap=grey,
+        origin="lower",
+        extent=extent,
+        vmin=0,
+        vmax=1,
+        interpolation="nearest",
+    )
+    codes = sorted(ERROR_CLASSES)
+    img = np.asarray(classes).reshape(shape).astype(int)
+    cmap = ListedColormap([to_rgba(ERROR_CLASSES[k][1]) for k in codes])
+    img = np.ma.masked_where((img == 0) | (img == 4), img)
+    ax.imshow(
+        img,
+        cmap=cmap,
+        vmin=0.5,
+        vmax=4.5,
+        origin="lower",
+        extent=extent,
+        alpha=0.8,
+        interpolation="nearest",
+    )
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=10)
+    ax.ticklabel_format(useOffset=False, style="plain")
+    ax.tick_params(labelsize=7)
+
+
+def plot_error_maps(path, maps, elevation, geo, titles):
+    """Error classes of several runs side by side (TN left clear)."""
+    fig = _fig((5.5 * len(maps), 5.2))
+    axes = fig.subplots(1, len(maps), squeeze=False)[0]
+    for ax, emap, title in zip(axes, maps, titles, strict=True):
+        _draw_classes(ax, emap.classes, elevation, geo, title)
+    handles = [
+        Patch(facecolor=ERROR_CLASSES[k][1], label=ERROR_CLASSES[k][0])
+        for k in (1, 2, 3)
+    ]
+    axes[-1].legend(handles=handles, loc="lower right", fontsize=8)
+    return _save(fig, path)
+
+
+def plot_per_failure(path, rows):
+    """Per-failure accuracy, baseline against extended model."""
+    fig = _fig((5.0, 5.0))
+    ax = fig.add_subplot()
+    a = np.array([r["baseline_accuracy"] for r in rows], float)
+    b = np.array(
+        [
+            r["extended_accuracy"] if r["extended_accuracy"] is not None else np.nan
+            for r in rows
+        ],
+        float,
+    )
+    ok = np.isfinite(a) & np.isfinite(b)
+    up = ok & (b > a + 0.5)
+    down = ok & (b < a - 0.5)
+    same = ok & ~up & ~down
+    ax.scatter(a[up], b[up], c="#1a9641", s=18, label=f"better ({up.sum()})")
+    ax.scatter(a[down], b[down], c="#d7191c", s=18, label=f"worse ({down.sum()})")
+    ax.scatter(a[same], b[same], c="#777777", s=18, label=f"within 0.5 ({same.sum()})")
+    ax.plot([0, 100], [0, 100], "k--", lw=0.8)
+    ax.set_xlim(0, 100)
+    ax.set_ylim(0, 100)
+    ax.set_aspect("equal")
+    ax.set_xlabel("baseline accuracy of the failure (%)")
+    ax.set_ylabel("extended accuracy of the failure (%)")
+    ax.legend(fontsize=8, loc="lower right")
+    ax.set_title("per-failure change")
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------- tables
+
+
+def patch_tables(area, emap, covariates, *, top=10):
+    """FP and FN patches (:func:`~landlab_dipm.postprocess.patch_table`).
+
+    Returns ``{"false_positive": gdf, "false_negative": gdf}``, largest first.
+    """
+    from ..postprocess import patch_table
+
+    out = {}
+    for name, code in (("false_positive", 2), ("false_negative", 3)):
+        gdf = patch_table(emap.classes == code, area.geo, covariates)
+        if len(gdf):
+            gdf = gdf.sort_values("area_m2", ascending=False).reset_index(drop=True)
+        out[name] = gdf
+    return out
+
+
+def _patch_markdown(gdf, covariates, top):
+    if not len(gdf):
+        return "none\n"
+    cols = ["patch", "cells", "area_m2", *[f"{c}_mean" for c in covariates]]
+    head = "| " + " | ".join(c.removesuffix("_mean") for c in cols) + " |"
+    sep = "|" + "---|" * len(cols)
+    lines = [head, sep]
+    for _, row in gdf.head(top).iterrows():
+        vals = []
+        for c in cols:
+            v = row[c]
+            vals.append(f"{int(v)}" if c in ("patch", "cells") else f"{float(v):.3g}")
+        lines.append("| " + " | ".join(vals) + " |")
+    more = len(gdf) - top
+    if more > 0:
+        lines.append(f"\n({more} smaller patches in `patches.gpkg`)")
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------- writers
+
+
+def _json(path, data):
+    from ..io import atomic_path
+
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(json.dumps(data, indent=2, allow_nan=False) + "\n")
+
+
+def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None):
+    """Write a :class:`~.diagnose.Diagnosis` into ``out_dir`` (replaced).
+
+    ``covariates`` (values at node) go under the patches (default: the
+    area's own).
+    """
+    from ..io import OutputFolder, write_geopackage
+
+    area = diag.area
+    covariates = dict(area.covariates) if covariates is None else covariates
+    data = diag.as_dict()
+    with OutputFolder(out_dir) as tmp:
+        tmp = Path(tmp)
+        z = area.grid.at_node["topographic__elevation"]
+        b = data["baseline"]
+        plot_error_classes(
+            tmp / "error_map.png",
+            diag.emap.classes,
+            shape=area.geo.shape,
+            grid_geometry=area.geo.grid_geometry,
+            elevation=z,
+            title=(
+                f"{area.name}: calibrated baseline, n = "
+                f"{b['parameters']['manning_n']:g}, i_cr = "
+                f"{b['parameters']['critical_angle_deg']:g}°, accuracy "
+                f"{b['accuracy_index']:.1f} %"
+            ),
+        )
+        plot_signals(tmp / "signals.png", diag.signals)
+        plot_candidates(tmp / "candidates.png", diag.candidates)
+        tables = patch_tables(area, diag.emap, covariates)
+        write_geopackage(tmp / "patches.gpkg", tables)
+        _json(tmp / "diagnosis.json", data)
+        (tmp / "diagnosis.md").write_text(
+            _diagnosis_markdown(diag, data, tables, covariates, budget_note),
+            encoding="utf-8",
+        )
+    return Path(out_dir)
+
+
+def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
+    area = diag.area
+    b = data["baseline"]
+    v = data["verdict"]
+    lines = [
+        f"# Diagnosis of `{area.name}`",
+        "",
+        f"**Verdict.** {v['text']}.",
+        "",
+    ]
+    if v["missing_effect"]:
+        lines += [
+            "Add it and see the error fall:",
+            "",
+            "```bash",
+            f"python pipelines/compare_area.py {area.name} --effect '{v['spec']}'",
+            "```",
+            "",
+        ]
+    if v.get("unexplained_signals"):
+        lines += [
+            "Strong signals no significant candidate explains: "
+            + ", ".join(f"`{c}`" for c in dict.fromkeys(v["unexplained_signals"]))
+            + ".",
+            "",
+        ]
+    for note in data["notes"]:
+        lines += [f"> Note: {note}", ""]
+    lines += [
+        "## 1. Where it fails",
+        "",
+        f"Calibrated baseline (pattern search over n x i_cr, {b['runs']} runs): "
+        f"n = {b['parameters']['manning_n']:g}, i_cr = "
+        f"{b['parameters']['critical_angle_deg']:g}°, accuracy index "
+        f"**{b['accuracy_index']:.1f} %** (TP {b['confusion']['tp']}, FP "
+        f"{b['confusion']['fp']}, FN {b['confusion']['fn']}).",
+        "",
+        "![error classes](error_map.png)",
+        "",
+        "### False-positive patches (the model runs too far), largest first",
+        "",
+        _patch_markdown(tables["false_positive"], covariates, 10),
+        "### False-negative patches (the model runs too short), largest first",
+        "",
+        _patch_markdown(tables["false_negative"], covariates, 10),
+        "### Per failure",
+        "",
+        "| failure | TP | FP | FN | accuracy (%) | area error (m²) | runout error (m) |",  # noqa: E501
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in data["per_failure"]:
+        d = row["tp"] + row["fp"] + row["fn"]
+        acc = 100.0 * row["tp"] / d if d else None
+        area_err = (row["simulated_cells"] - row["observed_cells"]) * area.geo.dx**2
+        lines.append(
+            f"| {row['failure_id']} | {row['tp']} | {row['fp']} | {row['fn']} | "
+            f"{_fmt(acc)} | {area_err:.0f} | {_fmt(row['runout_error_m'], '.0f')} |"
+        )
+    lines += [
+        "",
+        "## 2. Which effect is missing",
+        "",
+        "### Covariate signals",
+        "",
+        "Errors in the zone (simulated or observed cells, sources excluded) set "
+        "against every covariate, the area's and the DEM-derived ones. p: "
+        "permutation over failures; p adj.: Holm over all rows; null: the same "
+        "statistic for runs at neighbouring (n, i_cr) scored against the "
+        "calibrated run (what a mis-set parameter produces). Strong: p adj. < "
+        "0.05 and the effect at least its threshold (SMD 0.5, share 0.10, rho "
+        "0.5) and twice the null.",
+        "",
+        "![signals](signals.png)",
+        "",
+        "| covariate | source | statistic | effect | null | direction | p | p adj. | strong |",  # noqa: E501
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for s in data["covariate_signals"][:30]:
+        stat = s["statistic"] + (f" (class {s['class']})" if "class" in s else "")
+        if s["statistic"] == "spearman_runout":
+            stat = f"rho with {s['trait']}"
+        lines.append(
+            f"| {s['covariate']} | {s['source']} | {stat} | "
+            f"{_fmt(s['effect_size'], '+.2f')} | {_fmt(s['null_effect_size'], '+.2f')} | "  # noqa: E501
+            f"{s['direction']} | {_p(s['p_value'])} | {_p(s['p_adjusted'])} | "
+            f"{'**yes**' if s['strong'] else 'no'} |"
+        )
+    if len(data["covariate_signals"]) > 30:
+        lines.append(
+            f"\n({len(data['covariate_signals']) - 30} more rows in `diagnosis.json`)"
+        )
+    lines += [
+        "",
+        "### Candidate effects",
+        "",
+        f"Each candidate is fitted and scored with cross-validation over failures "
+        f"({data['folds']} folds, failures sharing an observed zone kept together, "
+        "20 random splits): fitted = its best evaluated parameter set on the "
+        "training failures, scored on the held-out ones, against the baseline "
+        "fitted the same way on the same folds. Significant: mean gain > 2 "
+        "points, positive on at least 80 % of the folds, one-sided paired t-test "
+        "p < 0.05.",
+        "",
+        "![candidates](candidates.png)",
+        "",
+        "| candidate | cv gain | positive folds | p | in-sample | best parameters | runs | significant |",  # noqa: E501
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for c in data["candidates"]:
+        params = ", ".join(
+            f"{k}={_fmt(v, 'g') if isinstance(v, float) else v}"
+            for k, v in c["parameters"].items()
+            if k not in ("covariate",)
+        )
+        lines.append(
+            f"| {c['label']} | {_fmt(c.get('cv_gain'), '+.1f')} | "
+            f"{_fmt(c.get('positive_folds'), '.0%')} | {_p(c.get('p_value'))} | "
+            f"{_fmt(c['in_sample_gain'], '+.1f')} | {params} | {c['runs']} | "
+            f"{'**yes**' if c['significant'] else 'no'} |"
+        )
+    lines += [
+        "",
+        "## Budget",
+        "",
+        f"{data['runs']} distinct runs ({data['runs_computed']} computed, "
+        f"{data['runs_from_cache']} from the cache), {data['seconds'] / 60:.1f} min.",
+    ]
+    if budget_note:
+        lines.append(budget_note)
+    lines.append("")
+    return "\n".join(lines)
+
+
+def write_comparison(out_dir, comp):
+    """Write a :class:`~.compare.Comparison` into ``out_dir`` (replaced)."""
+    from ..io import OutputFolder
+
+    area = comp.area
+    data = comp.as_dict()
+    with OutputFolder(out_dir) as tmp:
+        tmp = Path(tmp)
+        z = area.grid.at_node["topographic__elevation"]
+        plot_ladder(tmp / "ladder.png", data["ladder"])
+        b, e = data["baseline"], data["extended"]
+        plot_error_maps(
+            tmp / "error_maps.png",
+            [comp.maps["baseline"], comp.maps["extended"]],
+            z,
+            area.geo,
+            [
+                f"baseline: {b['accuracy_index']:.1f} %",
+                f"extended: {e['accuracy_index']:.1f} %",
+            ],
+        )
+        plot_per_failure(tmp / "per_failure.png", data["per_failure"])
+        _json(tmp / "comparison.json", data)
+        (tmp / "comparison.md").write_text(
+            _comparison_markdown(comp, data), encoding="utf-8"
+        )
+    return Path(out_dir)
+
+
+def _comparison_markdown(comp, data):
+    b, e = data["baseline"], data["extended"]
+    lines = [
+        f"# Baseline against extended model: `{comp.area.name}`",
+        "",
+        "Effects added: " + ", ".join(f"`{s}`" for s in e["effects"]),
+        "",
+        "Both models calibrated the same way: the same pattern search over the "
+        f"same (n, i_cr) grid ({b['runs']} and {e['runs']} runs).",
+        "",
+        "| model | n | i_cr (°) | accuracy (%) | TP | FP | FN |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, m in (("baseline", b), ("extended", e)):
+        c = m["confusion"]
+        lines.append(
+            f"| {name} | {m['parameters']['manning_n']:g} | "
+            f"{m['parameters']['critical_angle_deg']:g} | {m['accuracy_index']:.1f} | "
+            f"{c['tp']} | {c['fp']} | {c['fn']} |"
+        )
+    lines += [
+        "",
+        f"**Gain: {data['gain']:+.1f} points.**",
+        "",
+    ]
+    cv = data["cross_validation"]
+    if cv:
+        lines += [
+            f"Cross-validated over failures ({cv['folds']} folds x {cv['repeats']} "
+            f"splits): {cv['cv_gain']:+.1f} points on held-out failures, positive on "
+            f"{cv['positive_folds']:.0%} of the folds "
+            f"({'significant' if cv['significant'] else 'not significant'}).",
+            "",
+        ]
+    for note in data["notes"]:
+        lines += [f"> Note: {note}", ""]
+    lines += [
+        "## Accuracy ladder",
+        "",
+        "![ladder](ladder.png)",
+        "",
+        "| step | n | i_cr (°) | accuracy (%) |",
+        "|---|---|---|---|",
+    ]
+    for r in data["ladder"]:
+        lines.append(
+            f"| {r['step']} | {r['parameters']['manning_n']:g} | "
+            f"{r['parameters']['critical_angle_deg']:g} | {_fmt(r['accuracy_index'])} |"
+        )
+    lines += [
+        "",
+        "## Error maps",
+        "",
+        "![error maps](error_maps.png)",
+        "",
+        "## Per failure",
+        "",
+        "![per failure](per_failure.png)",
+        "",
+        "| failure | baseline (%) | extended (%) | change | runout error before (m) | after (m) |",  # noqa: E501
+        "|---|---|---|---|---|---|",
+    ]
+    for r in data["per_failure"]:
+        lines.append(
+            f"| {r['failure_id']} | {_fmt(r['baseline_accuracy'])} | "
+            f"{_fmt(r['extended_accuracy'])} | {_fmt(r['change'], '+.1f')} | "
+            f"{_fmt(r['baseline_runout_error_m'], '.0f')} | "
+            f"{_fmt(r['extended_runout_error_m'], '.0f')} |"
+        )
+    lines += ["", f"{data['runs']} distinct runs, {data['seconds'] / 60:.1f} min.", ""]
+    return "\n".join(lines)

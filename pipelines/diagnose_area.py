@@ -1,0 +1,189 @@
+"""Diagnose a study area: where the calibrated DIPM fails, which effect is missing.
+
+    python pipelines/diagnose_area.py horonai
+    python pipelines/diagnose_area.py path/to/area --out DIR --folds 5 \\
+        --scheduler tcp://10.0.0.5:8786
+
+Calibrates the baseline (n, i_cr), maps its errors, sets them against every
+covariate (the area's and the DEM-derived slope, curvature, drainage area,
+wetness index, distance to channel), fits every built-in effect on every
+compatible covariate and scores it with cross-validation over failures.
+Writes diagnosis.md, diagnosis.json, error_map.png, signals.png,
+candidates.png and patches.gpkg into DIR (default outputs/<area>/diagnosis/).
+Runs go to an embedded dask LocalCluster (one single-threaded worker per core)
+unless --scheduler names one or --serial is given; they are cached in
+outputs/<area>/cache/diagnostics/ (or --cache), shared with compare_area.py.
+"""
+
+import argparse
+import logging
+import os
+import sys
+from contextlib import ExitStack
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PROG = "diagnose_area.py"
+
+
+def add_common(ap):
+    """Options shared with compare_area.py."""
+    ap.add_argument("area", help="name under data_samples/ or path to an area folder")
+    ap.add_argument(
+        "--out", type=Path, default=None, metavar="DIR", help="output folder"
+    )
+    ap.add_argument(
+        "--folds",
+        type=int,
+        default=5,
+        metavar="K",
+        help="folds over failures (default 5)",
+    )
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler", metavar="ADDRESS", help="dask scheduler, e.g. tcp://host:8786"
+    )
+    where.add_argument(
+        "--serial", action="store_true", help="run here, one after another"
+    )
+    ap.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes of the local cluster (default: the cores)",
+    )
+    ap.add_argument(
+        "--cache",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="run cache (default outputs/<area>/cache/diagnostics)",
+    )
+    ap.add_argument(
+        "--allow-outside",
+        action="store_true",
+        help="let area.toml name files outside the area folder",
+    )
+    ap.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def start_client(args, stack):
+    """The dask client (None with --serial)."""
+    if args.serial:
+        return None
+    import dask
+    from distributed import Client, LocalCluster
+
+    stack.enter_context(dask.config.set({"distributed.scheduler.allowed-failures": 10}))
+    if args.scheduler:
+        return stack.enter_context(Client(args.scheduler))
+    cluster = stack.enter_context(
+        LocalCluster(
+            n_workers=args.workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        )
+    )
+    return stack.enter_context(Client(cluster))
+
+
+def make_runner(args, stack, folder, cache):
+    """``(runner, client)``: the run cache of ``folder``, on the client of
+    :func:`start_client`, with a progress bar unless ``--quiet``."""
+    from landlab_dipm.diagnostics import Runner
+
+    client = start_client(args, stack)
+    runner = Runner(
+        folder,
+        cache,
+        client=client,
+        allow_outside=args.allow_outside,
+        progress=not args.quiet,
+    )
+    return runner, client
+
+
+def n_workers(client):
+    """Runs done at once: the client's workers (1 without a client)."""
+    if client is None:
+        return 1
+    return max(1, len(client.scheduler_info().get("workers", {})))
+
+
+def resolve(args):
+    """(area folder, area name, cache folder)."""
+    from landlab_dipm.io import load_config, resolve_area
+
+    folder = resolve_area(args.area, ROOT / "data_samples")
+    name = load_config(folder, allow_outside=args.allow_outside).name
+    cache = args.cache or Path("outputs") / name / "cache" / "diagnostics"
+    return folder, name, cache
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(
+        prog=PROG,
+        description=__doc__.split("\n\n")[0],
+        epilog=__doc__.split("\n\n", 1)[1],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_common(ap)
+    ap.add_argument(
+        "--minutes",
+        type=float,
+        default=9.0,
+        help="time budget: candidate refinement stops when it no longer fits "
+        "(default 9; every candidate is screened regardless)",
+    )
+    args = ap.parse_args(argv)
+    if args.folds < 2:
+        ap.error("--folds must be at least 2")
+    from landlab_dipm.diagnostics import diagnose, write_diagnosis
+
+    try:
+        folder, name, cache = resolve(args)
+        out = args.out or Path("outputs") / name / "diagnosis"
+        with ExitStack() as stack:
+            runner, client = make_runner(args, stack, folder, cache)
+            diag = diagnose(
+                folder,
+                runner,
+                folds=args.folds,
+                minutes=args.minutes,
+                workers=n_workers(client),
+                allow_outside=args.allow_outside,
+            )
+        write_diagnosis(out, diag)
+    except (ValueError, TypeError, OSError) as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted; finished runs are in the cache", file=sys.stderr)
+        return 130
+    d = diag.as_dict()
+    b = d["baseline"]
+    print(
+        f"area {name}: calibrated baseline n = {b['parameters']['manning_n']:g}, "
+        f"i_cr = {b['parameters']['critical_angle_deg']:g} deg, accuracy "
+        f"{b['accuracy_index']:.1f} %"
+    )
+    for c in d["candidates"][:5]:
+        gain = c.get("cv_gain")
+        print(
+            f"  {c['label']:<40} cv gain "
+            f"{'n/a' if gain is None else f'{gain:+.1f}'}"
+            f"{'  significant' if c['significant'] else ''}"
+        )
+    print(f"verdict: {d['verdict']['text']}")
+    print(
+        f"{d['runs']} runs ({d['runs_computed']} computed, {d['runs_from_cache']} "
+        f"cached), {d['seconds'] / 60:.1f} min; report in {out}/diagnosis.md"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,182 @@
+"""Small synthetic study areas for the diagnostics tests.
+
+:func:`hidden_effect_area` is :func:`landlab_dipm.synthetic.make_area` at a
+small shape (the particle spacing set to the model's default, half a cell, so
+that the truth run and the diagnosis use the same resolution).
+:func:`obstacle_area` makes an area whose hidden physics is none of the
+built-ins: a road embankment (a covariate ``road``, 1 on the road, 0 off it)
+that stops the columns reaching it, like the road fills that acted as check
+dams at Mt. St. Helens in 2021; :class:`CheckDam` is that effect, written the
+way a user writes one.
+"""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from landlab_dipm.effects import Effect
+from landlab_dipm.effects.landcover_roughness import at_particles, covariate_field
+
+
+class CheckDam(Effect):
+    """Columns on a road embankment stop: ``i_cr`` there is ``dam_angle``.
+
+    A user-written effect (``module:Class``): the road is the covariate
+    ``road`` (1 on the road); columns over it get ``tan(dam_angle)``, the
+    others keep their own ``tan(i_cr)``.
+    """
+
+    name = "check_dam"
+    param_bounds = {"dam_angle": (0.0, 89.0)}
+
+    @classmethod
+    def default_params(cls):
+        return {"covariate": "road", "dam_angle": 45.0}
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        self.requires = (covariate_field(self.params["covariate"]),)
+        self.params["dam_angle"] = float(self.params["dam_angle"])
+
+    def setup(self, grid, particles):
+        particles.add_array("tan_icr_free")[:] = particles.tan_icr
+        road = np.nan_to_num(np.asarray(grid.at_node[self.requires[0]], float))
+        self._on_road = road > 0.5
+
+    def update(self, grid, particles, dt):
+        on = at_particles(self._on_road, particles.node, False)
+        dam = math.tan(math.radians(self.params["dam_angle"]))
+        particles.tan_icr[:] = np.where(on, dam, particles.tan_icr_free)
+
+
+def hidden_effect_area(folder, *, effects, seed, shape=(64, 64), n_failures=10, **kw):
+    """A synthetic area with ``effects`` hidden in its observed map."""
+    from landlab_dipm.synthetic import make_area
+
+    dx = kw.pop("dx", 10.0)
+    return make_area(
+        folder,
+        name=Path(folder).name,
+        shape=shape,
+        dx=dx,
+        seed=seed,
+        n_failures=n_failures,
+        hidden_effects=list(effects),
+        spacing=dx / 2,
+        description="SYNTHETIC test area",
+        **kw,
+    )
+
+
+def _road_line(terrain, failures, rng):
+    """A road across the slopes below the failures: a band of cells about two
+    cells wide, along the contour 60 % of the way down from the failures'
+    toes to the valley floor."""
+    z = terrain.elevation
+    floor = terrain.floor
+    zf = np.median(z[floor]) if floor.any() else z.min()
+    toes = []
+    for geom in failures.geometry:
+        minx, miny, maxx, maxy = geom.bounds
+        c0 = int((minx - terrain.xy_of_lower_left[0]) / terrain.dx)
+        c1 = int((maxx - terrain.xy_of_lower_left[0]) / terrain.dx)
+        r0 = int((miny - terrain.xy_of_lower_left[1]) / terrain.dx)
+        r1 = int((maxy - terrain.xy_of_lower_left[1]) / terrain.dx)
+        toes.append(z[r0 : r1 + 1, c0 : c1 + 1].min())
+    level = zf + 0.6 * (np.median(toes) - zf)
+    # cells where the contour at ``level`` passes (a cell wide), off the floor
+    above = z >= level
+    edge = above & ~np.roll(above, 1, 0) | above & ~np.roll(above, -1, 0)
+    edge |= above & ~np.roll(above, 1, 1) | above & ~np.roll(above, -1, 1)
+    # thickened so that no column slips through between diagonal cells
+    from scipy import ndimage
+
+    road = ndimage.binary_dilation(
+        edge, structure=ndimage.generate_binary_structure(2, 1)
+    )
+    road &= ~floor & above
+    road[[0, -1], :] = False
+    road[:, [0, -1]] = False
+    return road.astype(float)
+
+
+def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
+    """A synthetic area whose hidden effect is a road that stops the flows.
+
+    The covariates are the usual synthetic ones plus ``road``; the truth run
+    has :class:`CheckDam`, none of the built-ins.
+    """
+    from landlab_dipm.io.vectors import rasterize_polygons
+    from landlab_dipm.io.writers import OutputFolder, write_geopackage, write_geotiff
+    from landlab_dipm.scoring import confusion
+    from landlab_dipm.synthetic import (
+        COVARIATE_KINDS,
+        degrade_mask,
+        make_synthetic_area,
+        mask_to_polygons,
+        truth_run,
+    )
+
+    folder = Path(folder)
+    area = make_synthetic_area(shape, dx, seed=seed, n_failures=n_failures)
+    terrain = area.terrain
+    rng = np.random.default_rng(seed)
+    area.covariates["road"] = _road_line(terrain, area.failures, rng)
+    effect = CheckDam()
+    truth = truth_run(area, effects=[effect], spacing=dx / 2)
+    observed = degrade_mask(truth, seed=seed)
+    polys = mask_to_polygons(observed, terrain)
+
+    import geopandas as gpd
+
+    obs = gpd.GeoDataFrame(
+        {"id": list(range(len(polys)))}, geometry=polys, crs=terrain.crs
+    )
+    obs_cells = rasterize_polygons(obs, terrain.geo) > 0
+    kinds = {**COVARIATE_KINDS, "road": "categorical"}
+    with OutputFolder(folder) as work:
+        work = Path(work)
+        geo = terrain.geo
+        write_geotiff(work / "dem.tif", terrain.elevation.ravel(), geo, dtype="float32")
+        (work / "covariates").mkdir()
+        for name, values in area.covariates.items():
+            write_geotiff(
+                work / "covariates" / f"{name}.tif",
+                values.ravel(),
+                geo,
+                dtype="float32",
+            )
+        write_geopackage(work / "failures.gpkg", {"failures": area.failures})
+        write_geopackage(work / "observed.gpkg", {"observed": obs})
+        lines = [
+            f'name = "{folder.name}"',
+            "[inputs]",
+            'dem = "dem.tif"',
+            'failures = "failures.gpkg"',
+            'observed = "observed.gpkg"',
+            "covariates = { "
+            + ", ".join(f'{c} = "covariates/{c}.tif"' for c in area.covariates)
+            + " }",
+        ]
+        for name in area.covariates:
+            lines += [f"[covariates.{name}]", f'kind = "{kinds[name]}"']
+        lines += ["[failures]", 'depth_attribute = "depth_m"']
+        (work / "area.toml").write_text("\n".join(lines) + "\n")
+        from landlab_dipm.effects.registry import effect_to_spec
+
+        record = {
+            "hidden_effects": [effect_to_spec(effect)],
+            "baseline_parameters": {
+                "manning_n": 0.1,
+                "critical_angle_deg": 6.0,
+                "spacing": dx / 2,
+            },
+            "accuracy_truth_vs_observed": confusion(
+                truth.ravel(), obs_cells.ravel()
+            ).accuracy_index,
+            "road_cells": int(area.covariates["road"].sum()),
+        }
+        (work / "truth.json").write_text(json.dumps(record, indent=2))
+    return folder

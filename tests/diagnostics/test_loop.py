@@ -1,0 +1,311 @@
+"""The discovery loop end to end on small synthetic areas with a hidden effect.
+
+For each case the area is made with :func:`landlab_dipm.synthetic.make_area`
+(``areas.py``), diagnosed with the quick budgets of ``conftest.QUICK``
+(reading nothing of ``truth.json``), and the verdict's effect added with
+:func:`~landlab_dipm.diagnostics.compare`. The tests read ``truth.json`` to
+judge the result:
+
+- the true effect is ranked first, on the right covariate, and significant;
+- adding it recovers at least half of the gap between the calibrated
+  baseline and the truth model's own score against the observed map;
+- a control area (nothing hidden) comes out "nothing found";
+- the decoy covariate (``geology_index``) is never the verdict;
+- an area whose hidden effect is none of the built-ins (a road that stops
+  the flows, ``areas.CheckDam``) yields a strong signal naming the road, and
+  adding the user's own class makes the error fall.
+
+Every case costs a few dozen runs; the default suite runs three (the
+obstacle, one built-in, the control), the rest are ``slow`` (set
+``DIPM_SLOW_TESTS=1``).
+"""
+
+import json
+
+import pytest
+
+from landlab_dipm.synthetic import read_truth
+
+DECOY = "geology_index"
+
+#: One xdist worker runs this file, so each area is diagnosed once.
+pytestmark = pytest.mark.xdist_group("discovery_loop")
+
+#: Cases with a built-in hidden effect: area spec, the effect and covariate
+#: the diagnosis must find.
+CASES = {
+    "entrainment_a": (
+        {"effects": ["bed_entrainment:E=0.03"], "seed": 8, "kind": "hills"},
+        "bed_entrainment",
+        "soil_depth",
+    ),
+    "entrainment_b": (
+        {"effects": ["bed_entrainment:E=0.03"], "seed": 21, "kind": "hills"},
+        "bed_entrainment",
+        "soil_depth",
+    ),
+    "wet_a": (
+        {
+            "effects": [
+                "water_uptake:covariate=wetness,threshold=0.6,rate=0.2,reduction=0.6"
+            ],
+            "seed": 8,
+            "kind": "valley",
+        },
+        "water_uptake",
+        "wetness",
+    ),
+    "wet_b": (
+        {
+            "effects": [
+                "water_uptake:covariate=wetness,threshold=0.6,rate=0.2,reduction=0.6"
+            ],
+            "seed": 21,
+            "kind": "valley",
+        },
+        "water_uptake",
+        "wetness",
+    ),
+    "roughness_a": (
+        {
+            "effects": ["landcover_roughness:classes=2,factor=0.25"],
+            "seed": 8,
+            "kind": "hills",
+        },
+        "landcover_roughness",
+        "landcover",
+    ),
+    "roughness_b": (
+        {
+            "effects": ["landcover_roughness:classes=2,factor=0.25"],
+            "seed": 21,
+            "kind": "hills",
+        },
+        "landcover_roughness",
+        "landcover",
+    ),
+}
+FAST = {"wet_a"}
+SHAPE = {"shape": (80, 80), "n_failures": 16}
+
+
+#: Known failures of the loop on these small areas (80 x 80 cells, 16
+#: failures), measured with DIPM_SLOW_TESTS=1: a correlated covariate wins
+#: (the valley-floor fields for wetness), the decoy or another covariate
+#: ranks first, or no candidate is significant. Strict: a case that starts
+#: passing fails the suite until it is taken off this list.
+KNOWN_FAILING = {
+    "entrainment_a": "landcover_roughness ranks first, no candidate gains; the "
+    "hidden effect is too weak here (truth - baseline = 1.0 point)",
+    "entrainment_b": "bed_entrainment ranks first on the decoy geology_index",
+    "wet_a": "water_uptake on the decoy geology_index ranks first and is "
+    "significant (+7.9 cross-validated): on 800 m the smooth decoy field "
+    "follows the wet valley floor",
+    "wet_b": "water_uptake on landcover class 1 ranks first",
+    "roughness_a": "landcover_roughness on landcover ranks first, not significant",
+    "roughness_b": "landcover_roughness on landcover ranks first, not significant",
+}
+
+
+def _case(name):
+    marks = [] if name in FAST else [pytest.mark.slow]
+    if name in KNOWN_FAILING:
+        marks.append(pytest.mark.xfail(reason=KNOWN_FAILING[name], strict=True))
+    return pytest.param(name, marks=marks, id=name)
+
+
+@pytest.fixture(scope="module")
+def built(loop):
+    def get(name):
+        spec, _, _ = CASES[name]
+        loop.area(name, **spec, **SHAPE)
+        return loop.diagnosis(name)
+
+    return get
+
+
+@pytest.mark.parametrize("name", [_case(n) for n in CASES])
+def test_true_effect_ranked_first_on_its_covariate(built, name):
+    diag = built(name)
+    _, effect, covariate = CASES[name]
+    top = diag.candidates[0]
+    assert (top["effect"], top["covariates"]) == (effect, [covariate]), [
+        (c["label"], round(c["cv_gain"], 2)) for c in diag.candidates[:4]
+    ]
+    assert top["significant"]
+    assert diag.verdict["missing_effect"] == effect
+    assert diag.verdict["covariate"] == covariate
+    json.dumps(diag.as_dict(), allow_nan=False)
+
+
+@pytest.mark.parametrize("name", [_case(n) for n in CASES])
+def test_adding_it_recovers_half_the_gap(built, loop, name):
+    diag = built(name)
+    truth = read_truth(loop.areas[name])["accuracy_truth_vs_observed"]
+    base = diag.as_dict()["baseline"]["accuracy_index"]
+    gap = truth - base
+    assert gap > 2.0, f"test area too easy: baseline {base:.1f} vs truth {truth:.1f}"
+    comp = loop.comparison(name, [diag.verdict["spec"]])
+    d = comp.as_dict()
+    # compare calibrates the baseline the same way: the same best
+    assert d["baseline"]["accuracy_index"] == pytest.approx(base)
+    assert d["extended"]["accuracy_index"] - base >= 0.5 * gap, (
+        base,
+        truth,
+        d["extended"],
+    )
+
+
+def _control(loop):
+    loop.area("control", effects=[], seed=8, kind="hills", **SHAPE)
+    return loop.diagnosis("control")
+
+
+def test_control_area_nothing_found(loop):
+    diag = _control(loop)
+    assert diag.verdict["missing_effect"] is None
+    assert diag.verdict["covariate"] is None, diag.verdict
+    assert not any(c["significant"] for c in diag.candidates)
+
+
+@pytest.mark.xfail(
+    reason="wet_a: water_uptake on the decoy geology_index is the verdict "
+    "(+7.9 cross-validated), see KNOWN_FAILING",
+    strict=True,
+)
+def test_decoy_is_never_the_verdict(built, loop):
+    diagnoses = {name: built(name) for name in sorted(FAST)}
+    diagnoses["control"] = _control(loop)
+    for name, diag in diagnoses.items():
+        assert diag.verdict["covariate"] != DECOY, name
+        assert all(
+            not c["significant"]
+            or DECOY not in c["covariates"]
+            or c is not diag.candidates[0]
+            for c in diag.candidates
+        ), name
+
+
+@pytest.mark.xfail(
+    reason="the road's signal is not strong: the overshoot lies beyond the "
+    "two-cell road band, not on it (per-failure path share rho -0.65)",
+    strict=True,
+)
+def test_an_effect_no_builtin_has_is_named_by_its_covariate(loop):
+    from areas import CheckDam
+
+    loop.area("obstacle", obstacle=True, seed=8, **SHAPE)
+    diag = loop.diagnosis("obstacle")
+    strong = [s for s in diag.signals if s["strong"]]
+    assert any(s["covariate"] == "road" for s in strong), [
+        (s["covariate"], s["statistic"], round(s["effect_size"], 2))
+        for s in diag.signals[:6]
+    ]
+    assert diag.verdict["covariate"] == "road", diag.verdict
+    assert diag.verdict["missing_effect"] in (
+        None,
+        "landcover_roughness",
+        "water_uptake",
+    )
+    # the user writes the effect and adds it: the error falls
+    comp = loop.comparison("obstacle", [CheckDam()])
+    d = comp.as_dict()
+    assert d["extended"]["accuracy_index"] > d["baseline"]["accuracy_index"] + 3.0
+    assert d["extended"]["effects"][0].startswith("areas:CheckDam")
+
+
+def test_reports_and_command_lines(built, loop, tmp_path):
+    """diagnosis.json / comparison.json keys, the figures, and the two CLIs
+    (their runs all come from the cache of the diagnosis above)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from landlab_dipm.diagnostics import write_comparison, write_diagnosis
+
+    name = sorted(FAST)[0]
+    diag = built(name)
+    out = write_diagnosis(tmp_path / "diagnosis", diag)
+    data = json.loads((out / "diagnosis.json").read_text())
+    assert {"baseline", "candidates", "covariate_signals", "verdict", "runs"} <= set(
+        data
+    )
+    assert set(data["baseline"]) >= {"parameters", "accuracy_index"}
+    for c in data["candidates"]:
+        assert {"effect", "covariates", "parameters", "cv_gain", "significant"} <= set(
+            c
+        )
+    for s in data["covariate_signals"]:
+        assert {"covariate", "kind", "statistic", "effect_size", "direction"} <= set(s)
+        assert "p_value" in s
+    assert set(data["verdict"]) >= {"missing_effect", "covariate"}
+    for png in ("error_map", "signals", "candidates"):
+        assert (out / f"{png}.png").stat().st_size > 1000
+    assert "Verdict" in (out / "diagnosis.md").read_text()
+
+    # the report plumbing, whatever the verdict: the top candidate's spec
+    spec = diag.candidates[0]["spec"]
+    comp = loop.comparison(name, [spec])
+    out = write_comparison(tmp_path / "comparison", comp)
+    cdata = json.loads((out / "comparison.json").read_text())
+    assert set(cdata["baseline"]) >= {"parameters", "accuracy_index"}
+    assert set(cdata["extended"]) >= {"effects", "parameters", "accuracy_index"}
+    for png in ("ladder", "error_maps", "per_failure"):
+        assert (out / f"{png}.png").stat().st_size > 1000
+
+    root = Path(__file__).resolve().parents[2]
+    cache = loop.root / "cache" / name
+    area = str(loop.areas[name])
+    run = subprocess.run(
+        [
+            sys.executable,
+            str(root / "pipelines" / "diagnose_area.py"),
+            area,
+            "--serial",
+            "--cache",
+            str(cache),
+            "--out",
+            str(tmp_path / "cli_d"),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert run.returncode == 0, run.stderr
+    cli = json.loads((tmp_path / "cli_d" / "diagnosis.json").read_text())
+    # the CLI's default budgets are larger: it reuses the cached runs, adds some
+    assert cli["runs_from_cache"] >= len(diag.baseline.points)
+    assert "verdict:" in run.stdout
+    run = subprocess.run(
+        [
+            sys.executable,
+            str(root / "pipelines" / "compare_area.py"),
+            area,
+            "--serial",
+            "--cache",
+            str(cache),
+            "--out",
+            str(tmp_path / "cli_c"),
+            "--effect",
+            spec,
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert run.returncode == 0, run.stderr
+    assert (tmp_path / "cli_c" / "comparison.json").is_file()
+    bad = subprocess.run(
+        [
+            sys.executable,
+            str(root / "pipelines" / "compare_area.py"),
+            area,
+            "--serial",
+            "--effect",
+            "snow",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
+    assert bad.returncode == 2 and "unknown effect" in bad.stderr

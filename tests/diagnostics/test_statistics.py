@@ -1,0 +1,179 @@
+"""The statistics of the diagnosis on constructed data (no simulation)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from landlab_dipm.diagnostics.candidates import (
+    Family,
+    cross_validate,
+    failure_units,
+    make_folds,
+)
+from landlab_dipm.diagnostics.runs import decode_nodes, encode_nodes, tidy_params
+from landlab_dipm.diagnostics.signals import (
+    cramers_v,
+    holm,
+    signflip_p,
+    smd,
+    spearman_permutation_p,
+)
+from landlab_dipm.diagnostics.terrain import curvatures, dem_covariates, slope_deg
+
+# ---------------------------------------------------------------- terrain
+
+
+def test_slope_of_a_plane_is_exact():
+    ny, nx, dx = 12, 15, 10.0
+    y, x = np.mgrid[0:ny, 0:nx] * dx
+    z = 100.0 - 0.3 * x + 0.4 * y  # |grad| = 0.5
+    s = slope_deg(z.ravel(), (ny, nx), dx).reshape(ny, nx)
+    assert np.allclose(s[1:-1, 1:-1], math.degrees(math.atan(0.5)))
+
+
+def test_curvatures_vanish_on_a_plane_and_have_their_signs():
+    ny, nx, dx = 11, 11, 10.0
+    y, x = np.mgrid[0:ny, 0:nx] * dx
+    prof, plan = curvatures((0.2 * x + 0.1 * y).ravel(), (ny, nx), dx)
+    assert np.allclose(prof, 0.0, atol=1e-12) and np.allclose(plan, 0.0, atol=1e-12)
+    # a slope that flattens downhill (concave profile) is positive
+    prof, _ = curvatures((0.01 * y**2 + 0.05 * y).ravel(), (ny, nx), dx)
+    assert prof.reshape(ny, nx)[5, 5] > 0
+    # a valley (contours bending uphill) has converging flow: plan > 0
+    z = 0.4 * np.abs(x - 50.0) + 0.2 * y + 0.001 * (x - 50.0) ** 2
+    _, plan = curvatures(z.ravel(), (ny, nx), dx)
+    assert plan.reshape(ny, nx)[5, 5] > 0
+
+
+def test_derived_covariates_of_a_valley():
+    ny, nx, dx = 30, 21, 10.0
+    y, x = np.mgrid[0:ny, 0:nx] * dx
+    z = (0.5 * np.abs(x - 100.0) + 0.1 * y).ravel()
+    z[0] = np.nan
+    cov = dem_covariates(z, (ny, nx), dx, channel_area=2000.0)
+    axis = 15 * nx + 10
+    side = 15 * nx + 2
+    assert np.isnan(cov["slope"][0]) and np.isnan(cov["twi"][0])
+    # drainage grows down the valley axis; the axis is the wettest, a channel
+    drainage = cov["log_drainage"].reshape(ny, nx)[:, 10]
+    assert drainage[5] > drainage[25]
+    assert cov["twi"][axis] > cov["twi"][side]
+    assert cov["channel_dist"][axis] == 0.0
+    assert cov["channel_dist"][side] == pytest.approx(80.0)
+
+
+# ----------------------------------------------------------- statistics
+
+
+def test_smd_and_cramers_v():
+    rng = np.random.default_rng(1)
+    a = rng.normal(1.0, 1.0, 4000)
+    b = rng.normal(0.0, 1.0, 4000)
+    assert smd(a, b) == pytest.approx(1.0, abs=0.06)
+    assert math.isnan(smd([1.0], [2.0, 3.0]))
+    assert cramers_v([1, 1, 2, 2], [1, 1, 2, 2]) == pytest.approx(0.0)
+    assert cramers_v([1, 1, 1], [2, 2, 2]) == pytest.approx(1.0)
+
+
+def test_signflip_p_is_exact_and_uniformish_under_the_null():
+    assert signflip_p([1.0, 1.0, 1.0, 1.0]) == pytest.approx(2 / 16)
+    assert signflip_p([1.0, -1.0, 1.0, -1.0]) == pytest.approx(1.0)
+    assert math.isnan(signflip_p([1.0, 2.0]))
+    rng = np.random.default_rng(2)
+    ps = [signflip_p(rng.normal(size=10)) for _ in range(300)]
+    assert 0.02 < np.mean(np.asarray(ps) < 0.1) < 0.2
+
+
+def test_spearman_permutation():
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=30)
+    rho, p = spearman_permutation_p(x, x + 0.3 * rng.normal(size=30))
+    assert rho > 0.8 and p < 0.01
+    rho, p = spearman_permutation_p(x, rng.normal(size=30))
+    assert abs(rho) < 0.5 and p > 0.01
+    assert all(math.isnan(v) for v in spearman_permutation_p([1, 2, 3], [3, 2, 1]))
+
+
+def test_holm_is_monotone_and_bounded():
+    adj = holm([0.001, 0.02, 0.5, 0.04])
+    assert adj[0] == pytest.approx(0.004)
+    assert adj[1] == pytest.approx(0.06)
+    assert adj[3] == pytest.approx(0.08)
+    assert adj[2] == pytest.approx(0.5)
+
+
+def test_node_codes_round_trip():
+    rng = np.random.default_rng(4)
+    ids = np.unique(rng.integers(0, 5000, 700))
+    assert np.array_equal(decode_nodes(encode_nodes(ids)), ids)
+    assert encode_nodes([]) == [] and decode_nodes([]).size == 0
+    assert tidy_params({"manning_n": 0.30000000000000004}) == {"manning_n": 0.3}
+
+
+# ---------------------------------------------------- cross-validation
+
+
+def _result(tp, fp, fn, shares=None):
+    per = [
+        {
+            "failure_id": k,
+            "tp": int(tp[k]),
+            "fp": int(fp[k]),
+            "fn": int(fn[k]),
+            "shares_zone_with": (shares or {}).get(k, []),
+        }
+        for k in range(len(tp))
+    ]
+    t, f, n = int(np.sum(tp)), int(np.sum(fp)), int(np.sum(fn))
+    return {"per_failure": per, "accuracy_index": 100.0 * t / (t + f + n)}
+
+
+def _family(name, rows):
+    fam = Family(name)
+    for i, (tp, fp, fn) in enumerate(rows):
+        fam.add({"i": i}, _result(tp, fp, fn))
+    return fam
+
+
+def test_units_and_folds():
+    per = _result([1] * 5, [0] * 5, [0] * 5, shares={1: [2], 2: [1]})["per_failure"]
+    units = failure_units(per)
+    assert units == [[0], [1, 2], [3], [4]]
+    folds = make_folds(units, 3, repeats=4, seed=1)
+    for rep in folds:
+        held = sorted(sum(rep, []))
+        assert held == [0, 1, 2, 3, 4]
+        assert any({1, 2} <= set(f) for f in rep)  # a unit is never split
+    with pytest.raises(ValueError, match="at least 2"):
+        make_folds([[0, 1]], 5)
+
+
+def test_cross_validation_rewards_a_real_effect_and_not_an_overfit():
+    n = 20
+    rng = np.random.default_rng(5)
+    obs = rng.integers(40, 80, n)
+    # baseline: every failure misses 30 % of its cells
+    base = _family("baseline", [(0.7 * obs, 0.1 * obs, 0.3 * obs)])
+    # a real effect: every failure gains, so held-out ones gain too
+    real = _family(
+        "real",
+        [(0.7 * obs, 0.1 * obs, 0.3 * obs), (0.9 * obs, 0.1 * obs, 0.1 * obs)],
+    )
+    # noise: many parameter sets that differ from the baseline by chance only,
+    # failure by failure; the best on the training failures is no better on
+    # the held-out ones
+    rows = [(0.7 * obs, 0.1 * obs, 0.3 * obs)]
+    for _ in range(30):
+        tp = np.clip(0.7 * obs + rng.normal(0, 4, n), 0, obs)
+        rows.append((tp, 0.1 * obs, obs - tp))
+    over = _family("over", rows)
+    ids = list(range(n))
+    folds = make_folds([[k] for k in ids], 5, repeats=10, seed=0)
+    good = cross_validate(real, base, ids, folds)
+    bad = cross_validate(over, base, ids, folds)
+    assert good["significant"] and good["cv_gain"] > 10
+    assert good["positive_folds"] == 1.0
+    assert not bad["significant"] and abs(bad["cv_gain"]) < 2.0
+    same = cross_validate(base, base, ids, folds)
+    assert same["cv_gain"] == 0.0 and not same["significant"]
