@@ -2,7 +2,7 @@
 
 :func:`compare` calibrates the baseline and the extended model (the baseline
 plus the given effects, with their parameters as given) **the same way**:
-the same pattern search over the same ``(n, i_cr)`` grid
+the same search over the same ``(n, i_cr)`` grid
 (:func:`~.diagnose.calibrate_with_effects`), through the same run cache, so
 the runs a diagnosis already made are not repeated. Besides the two
 calibrated scores it gives an accuracy ladder (paper defaults, calibrated

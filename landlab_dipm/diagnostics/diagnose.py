@@ -55,7 +55,7 @@ __all__ = [
 
 #: DEM-derived covariates that also get candidates (effect names allowed).
 CANDIDATE_DERIVED = {"twi": ("water_uptake",)}
-#: Runs of the baseline calibration (pattern search budget).
+#: Runs of the baseline calibration (successive refinement, before the polish).
 BASELINE_BUDGET = 16
 
 

@@ -341,7 +341,7 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
     lines += [
         "## 1. Where it fails",
         "",
-        f"Calibrated baseline (pattern search over n x i_cr, {b['runs']} runs): "
+        f"Calibrated baseline (search over n x i_cr, {b['runs']} runs): "
         f"n = {b['parameters']['manning_n']:g}, i_cr = "
         f"{b['parameters']['critical_angle_deg']:g}°, accuracy index "
         f"**{b['accuracy_index']:.1f} %** (TP {b['confusion']['tp']}, FP "
@@ -479,7 +479,7 @@ def _comparison_markdown(comp, data):
         "",
         "Effects added: " + ", ".join(f"`{s}`" for s in e["effects"]),
         "",
-        "Both models calibrated the same way: the same pattern search over the "
+        "Both models calibrated the same way: the same search over the "
         f"same (n, i_cr) grid ({b['runs']} and {e['runs']} runs).",
         "",
         "| model | n | i_cr (°) | accuracy (%) | TP | FP | FN |",
