@@ -17,7 +17,6 @@ outputs/<area>/cache/diagnostics/ (or --cache), shared with compare_area.py.
 
 import argparse
 import logging
-import os
 import sys
 from contextlib import ExitStack
 from pathlib import Path
@@ -69,23 +68,18 @@ def add_common(ap):
 
 
 def start_client(args, stack):
-    """The dask client (None with --serial)."""
+    """The dask client (None with --serial): ``--scheduler``, or the sweeps'
+    :func:`~landlab_dipm.study.local_cluster`."""
     if args.serial:
         return None
-    import dask
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    stack.enter_context(dask.config.set({"distributed.scheduler.allowed-failures": 10}))
+    from landlab_dipm.study import local_cluster
+
     if args.scheduler:
         return stack.enter_context(Client(args.scheduler))
     cluster = stack.enter_context(
-        LocalCluster(
-            n_workers=args.workers or os.cpu_count() or 1,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.ERROR,
-        )
+        local_cluster(args.workers, silence_logs=logging.ERROR)
     )
     return stack.enter_context(Client(cluster))
 

@@ -62,16 +62,11 @@ def main(argv=None):
         if not args.serial:
             import logging
 
-            from distributed import Client, LocalCluster
+            from distributed import Client
 
-            cluster = stack.enter_context(
-                LocalCluster(
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=":0",
-                    silence_logs=logging.ERROR,
-                )
-            )
+            from landlab_dipm.study import local_cluster
+
+            cluster = stack.enter_context(local_cluster(silence_logs=logging.ERROR))
             client = stack.enter_context(Client(cluster))
         runner = Runner(AREA, cache, client=client)
         diag = diagnose(AREA, runner, minutes=args.minutes, workers=n_workers(client))

@@ -22,7 +22,6 @@ Runner`, so cached and on Dask when it has a client):
    baseline, and the verdict.
 """
 
-import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -71,78 +70,6 @@ def _acc(result):
         return -math.inf
     v = result.get("accuracy_index")
     return -math.inf if v is None else float(v)
-
-
-def _coarse_levels(k):
-    """Three indices set in from the ends of ``range(k)`` (1/6, 1/2, 5/6)."""
-    if k <= 3:
-        return list(range(k))
-    return sorted({round((k - 1) / 6), (k - 1) // 2, k - 1 - round((k - 1) / 6)})
-
-
-def grid_search(shape, objective, *, budget, stop=None):
-    """Maximise ``objective`` over an index grid: coarse grid, then compass.
-
-    A coarse grid of three levels per dimension set in from the ends (the
-    extreme corners, where runs are slow and never best, are left out), then
-    a compass search from the best point: poll one step each way along each
-    dimension, move to any better point, halve the step when none is, stop
-    when a step of one finds nothing better or ``budget`` points are spent.
-    ``objective(list of index tuples) -> list of float`` is called once per
-    stage with the stage's new points (so they run in parallel). ``stop()``,
-    asked before every compass stage, ends the search early when true (a
-    time budget).
-
-    Returns
-    -------
-    best : tuple of int
-    values : dict of tuple to float
-
-    Examples
-    --------
-    >>> f = lambda pts: [-(i - 5) ** 2 - (j - 2) ** 2 for i, j in pts]
-    >>> best, seen = grid_search((11, 12), f, budget=30)
-    >>> best, len(seen) < 30
-    ((5, 2), True)
-    """
-    shape = tuple(int(k) for k in shape)
-    levels = [_coarse_levels(k) for k in shape]
-    values = {}
-
-    def run(points):
-        new = [p for p in dict.fromkeys(points) if p not in values]
-        new = new[: max(0, budget - len(values))]
-        if new:
-            for p, v in zip(new, objective(new), strict=True):
-                ok = v is not None and not math.isnan(v)
-                values[p] = float(v) if ok else -math.inf
-
-    def best_point():
-        return max(values, key=lambda p: (values[p], tuple(-i for i in p)))
-
-    run(list(itertools.product(*levels)))
-    steps = []
-    for lv, k in zip(levels, shape, strict=True):
-        gap = max([*np.diff(lv).tolist(), lv[0], k - 1 - lv[-1], 1])
-        steps.append(max(1, math.ceil(gap / 2)))
-    while len(values) < budget:
-        if stop is not None and stop():
-            break
-        best = best_point()
-        polls = []
-        for d, step in enumerate(steps):
-            for sign in (-1, 1):
-                q = list(best)
-                q[d] += sign * step
-                if 0 <= q[d] < shape[d]:
-                    polls.append(tuple(q))
-        run(polls)
-        if values[best_point()] > values[best]:
-            continue
-        if all(s == 1 for s in steps):
-            break
-        steps = [max(1, math.ceil(s / 2)) for s in steps]
-    return best_point(), values
 
 
 def calibrate_with_effects(

@@ -24,7 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..study_cache import RunCache, area_input_files, input_hashes, run_key
+from ..study import _load, _stamp, numba_threads
+from ..study_cache import RunCache, input_hashes, run_key
 from .terrain import DERIVED_COVARIATES, dem_covariates
 
 __all__ = [
@@ -212,23 +213,9 @@ def canonical_effects(effects):
     return tuple(effect_to_spec(make_effect(e)) for e in effects)
 
 
-def _stamp(path, allow_outside):
-    files = area_input_files(path, allow_outside=allow_outside)
-    return tuple(
-        (name, p.stat().st_mtime_ns, p.stat().st_size) for name, p in files.items()
-    )
-
-
-@functools.lru_cache(maxsize=4)
-def _loaded(path, allow_outside, stamp):
-    from ..io import load_area
-
-    return load_area(path, allow_outside=allow_outside)
-
-
 @functools.lru_cache(maxsize=4)
 def _derived(path, allow_outside, stamp):
-    area = _loaded(path, allow_outside, stamp)
+    area = _load(path, allow_outside, stamp)
     z = area.grid.at_node["topographic__elevation"]
     return dem_covariates(z, area.geo.shape, area.geo.dx)
 
@@ -238,7 +225,7 @@ def load_for_run(area_path, *, allow_outside=False):
     unchanged; do not modify it) and its DEM-derived covariates."""
     path = str(Path(area_path).resolve())
     stamp = _stamp(path, allow_outside)
-    return _loaded(path, allow_outside, stamp), _derived(path, allow_outside, stamp)
+    return _load(path, allow_outside, stamp), _derived(path, allow_outside, stamp)
 
 
 def _add_derived(area, derived, effects):
@@ -287,19 +274,8 @@ def run_detailed(area_path, params, effects=(), *, allow_outside=False, threads=
     p = model_parameters(area, **params)
     built = [make_effect(spec) for spec in effects]
     _add_derived(area, derived, built)
-    old = None
-    if threads is not None:
-        import numba
-
-        old = numba.get_num_threads()
-        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    try:
+    with numba_threads(threads):
         dipm = simulate(area, p, built)
-    finally:
-        if old is not None:
-            import numba
-
-            numba.set_num_threads(old)
     summary, _ = score(area, dipm, p)
     if summary is None:
         raise ValueError(f"{area.name}: no observed area to score against")
