@@ -547,9 +547,13 @@ def local_cluster(n_workers=None, *, host="127.0.0.1", **kwargs):
 
     One single-threaded worker process per core (or ``n_workers``), listening
     on ``host`` (loopback by default), no dashboard (its plain HTTP server
-    takes a free port instead of 8787), and tasks rescheduled after up to
-    :data:`ALLOWED_FAILURES` lost workers. ``kwargs`` go to ``LocalCluster``.
+    takes a free port instead of 8787), tasks rescheduled after up to
+    :data:`ALLOWED_FAILURES` lost workers, and the cluster's own logs kept
+    to CRITICAL: a heartbeat missed while the main process is busy is
+    retried by the worker, and a lost worker reaches the caller as an
+    exception. ``kwargs`` go to ``LocalCluster``.
     """
+    import logging
     import os
 
     from distributed import LocalCluster
@@ -566,7 +570,7 @@ def local_cluster(n_workers=None, *, host="127.0.0.1", **kwargs):
         host=host,
         dashboard_address=None,
         scheduler_kwargs=scheduler_kwargs,
-        **kwargs,
+        **{"silence_logs": logging.CRITICAL, **kwargs},
     )
 
 

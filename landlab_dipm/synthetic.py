@@ -52,6 +52,7 @@ __all__ = [
     "DEFAULT_CRS",
     "LANDCOVER_CLASSES",
     "COVARIATE_KINDS",
+    "COVARIATE_UNITS",
     "Terrain",
     "SyntheticArea",
     "smooth_random_field",
@@ -85,6 +86,9 @@ COVARIATE_KINDS = {
     "wetness": "continuous",
     "geology_index": "continuous",
 }
+
+#: Units of the continuous covariates (``units`` in ``area.toml``).
+COVARIATE_UNITS = {"soil_depth": "m", "wetness": "1", "geology_index": "1"}
 
 #: Name of the file holding the hidden truth of an area.
 TRUTH_FILE = "truth.json"
@@ -629,7 +633,7 @@ def make_failures(
     return gpd.GeoDataFrame(frame, geometry=scars, crs=terrain.crs)
 
 
-def make_covariates(terrain, *, seed):
+def make_covariates(terrain, *, seed, wet_reach_m=150.0):
     """Land cover, soil depth, wetness and a decoy on the terrain's grid.
 
     - ``landcover`` (categorical, :data:`LANDCOVER_CLASSES`): forest (1) on
@@ -639,7 +643,10 @@ def make_covariates(terrain, *, seed):
     - ``soil_depth`` (m): 0.3-2.5 m on the hills, thinner on steep slopes;
       2.5-4 m of deposits on the floor.
     - ``wetness`` (0..1): highest at the river, high on the floor and in the
-      tributary valleys, low on the hills.
+      tributary valleys, low on the hills. Its river term decays over
+      ``wet_reach_m`` from the river: with the default 150 m, the floor is
+      above 0.6 up to about 225 m from the river; a shorter reach confines
+      the wet ground to a band along the river.
     - ``geology_index`` (0..1): a smooth random field, structured in space but
       tied to no physics: the decoy a diagnosis must not pick.
 
@@ -647,6 +654,8 @@ def make_covariates(terrain, *, seed):
     ----------
     terrain : Terrain
     seed : int
+    wet_reach_m : float
+        Decay length of the wetness away from the river (m).
 
     Returns
     -------
@@ -692,7 +701,9 @@ def make_covariates(terrain, *, seed):
     soil[river] = 0.5
 
     if river.any():
-        near_river = np.exp(-ndimage.distance_transform_edt(~river) * dx / 150.0)
+        near_river = np.exp(
+            -ndimage.distance_transform_edt(~river) * dx / float(wet_reach_m)
+        )
     else:
         near_river = np.zeros(shape)
     if valleys.any():
@@ -760,8 +771,11 @@ def make_synthetic_area(
     xy_of_lower_left=(0.0, 0.0),
     crs=DEFAULT_CRS,
     name="synthetic",
+    covariate_options=None,
 ):
     """Terrain, failures and covariates in one call (see the step functions).
+
+    ``covariate_options`` go to :func:`make_covariates`.
 
     Examples
     --------
@@ -781,7 +795,7 @@ def make_synthetic_area(
     )
     margin = min(30 * terrain.dx, 0.1 * min(terrain.shape) * terrain.dx)
     failures = make_failures(terrain, seed=seed, n=n_failures, margin=margin)
-    covariates = make_covariates(terrain, seed=seed)
+    covariates = make_covariates(terrain, seed=seed, **(covariate_options or {}))
     return SyntheticArea(terrain, failures, covariates, name)
 
 
@@ -1022,6 +1036,8 @@ def _area_toml(name, description, covariates):
         kind = COVARIATE_KINDS[cname]
         lines.append(f"[covariates.{cname}]")
         lines.append(f'kind = "{kind}"')
+        if cname in COVARIATE_UNITS:
+            lines.append(f"units = {_toml_string(COVARIATE_UNITS[cname])}")
         if cname == "landcover":
             labels = ", ".join(f'{k} = "{v[0]}"' for k, v in LANDCOVER_CLASSES.items())
             lines.append(f"classes = {{ {labels} }}")
@@ -1149,6 +1165,7 @@ def make_area(
     command=None,
     place="a real area",
     score_baseline=True,
+    covariate_options=None,
 ):
     """Write a whole synthetic study area folder (``AREA_FORMAT.md``).
 
@@ -1182,6 +1199,9 @@ def make_area(
     score_baseline : bool
         Also run the baseline (no hidden effect) and store its accuracy index
         against the observed area in ``truth.json``.
+    covariate_options : dict, optional
+        Keyword arguments of :func:`make_covariates` (e.g. ``wet_reach_m``),
+        recorded in ``truth.json``.
 
     Returns
     -------
@@ -1218,6 +1238,7 @@ def make_area(
         xy_of_lower_left=xy_of_lower_left,
         crs=crs,
         name=name,
+        covariate_options=covariate_options,
     )
     terrain = area.terrain
     if len(area.failures) == 0:
@@ -1240,6 +1261,7 @@ def make_area(
         "hidden_effects": specs,
         "baseline_parameters": params,
         "seed": int(seed),
+        "covariate_options": dict(covariate_options or {}),
         "kind": terrain.kind,
         "river": bool(terrain.river.any()),
         "shape": list(terrain.shape),

@@ -16,7 +16,6 @@ outputs/<area>/cache/diagnostics/ (or --cache), shared with compare_area.py.
 """
 
 import argparse
-import logging
 import sys
 from contextlib import ExitStack
 from pathlib import Path
@@ -78,9 +77,7 @@ def start_client(args, stack):
 
     if args.scheduler:
         return stack.enter_context(Client(args.scheduler))
-    cluster = stack.enter_context(
-        local_cluster(args.workers, silence_logs=logging.ERROR)
-    )
+    cluster = stack.enter_context(local_cluster(args.workers))
     return stack.enter_context(Client(cluster))
 
 

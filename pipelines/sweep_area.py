@@ -17,7 +17,6 @@ areas, joint/ gets the same for the mean accuracy.
 """
 
 import argparse
-import logging
 import re
 import sys
 import time
@@ -162,7 +161,7 @@ def start_client(args, stack):
 
     if args.scheduler:
         return stack.enter_context(Client(args.scheduler))
-    cluster = local_cluster(args.workers, silence_logs=logging.ERROR)
+    cluster = local_cluster(args.workers)
     stack.enter_context(cluster)
     return stack.enter_context(Client(cluster))
 

@@ -60,13 +60,11 @@ def main(argv=None):
     with ExitStack() as stack:
         client = None
         if not args.serial:
-            import logging
-
             from distributed import Client
 
             from landlab_dipm.study import local_cluster
 
-            cluster = stack.enter_context(local_cluster(silence_logs=logging.ERROR))
+            cluster = stack.enter_context(local_cluster())
             client = stack.enter_context(Client(cluster))
         runner = Runner(AREA, cache, client=client)
         diag = diagnose(AREA, runner, minutes=args.minutes, workers=n_workers(client))

@@ -43,6 +43,7 @@ from scipy import stats
 
 __all__ = [
     "SIGNIFICANCE",
+    "LENGTH_UNITS",
     "N_VALUES",
     "ICR_VALUES",
     "STRENGTHS",
@@ -66,7 +67,7 @@ STRENGTHS = {
     "landcover_roughness": ("factor", (1.5, 2.0, 3.0, 4.5, 7.0)),
     "landcover_smoothness": ("factor", (0.67, 0.5, 0.33, 0.22, 0.15)),
     "water_uptake": ("reduction", (0.2, 0.35, 0.5, 0.65, 0.8)),
-    "bed_entrainment": ("E", (0.002, 0.004, 0.007, 0.012, 0.02)),
+    "bed_entrainment": ("E", (0.003, 0.006, 0.012, 0.025, 0.05)),
 }
 #: Strength index of the screen (the middle of five levels).
 SCREEN = 2
@@ -359,7 +360,11 @@ def _rho_by_class(signals, covariate):
     }
 
 
-def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None):
+#: Units (``units`` in ``area.toml``) that make a covariate an erodible depth.
+LENGTH_UNITS = frozenset({"m", "metre", "metres", "meter", "meters"})
+
+
+def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, units=None):
     """Every built-in effect on every compatible covariate, settings from the data.
 
     Parameters
@@ -372,6 +377,8 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None):
     signals : list of dict
         :func:`~.signals.covariate_signals` of the baseline (the per-failure
         correlations pick the classes).
+    units : dict of str to str, optional
+        Units of the covariates that declare them (``area.toml``).
 
     Returns
     -------
@@ -391,9 +398,11 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None):
       (strength: ``reduction``);
     - ``water_uptake`` x continuous: wet at or above the zone quantile
       :data:`WET_QUANTILE` of the covariate (strength: ``reduction``);
-    - ``bed_entrainment`` x continuous (non-negative): the covariate is the
+    - ``bed_entrainment`` x continuous (non-negative) that is a length
+      (:data:`LENGTH_UNITS`) or declares no units: the covariate is the
       erodible depth (m), strength ``E``.
     """
+    units = units or {}
     zone = emap.zone
     out = []
     for name, values in covariates.items():
@@ -461,7 +470,9 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None):
                         why=f"wet at or above {cut:g} (zone quantile {WET_QUANTILE})",
                     )
                 )
-            if np.nanmin(values) >= 0:
+            unit = units.get(name)
+            is_depth = unit is None or unit.strip().lower() in LENGTH_UNITS
+            if is_depth and np.nanmin(values) >= 0:
                 out.append(
                     Candidate(
                         "bed_entrainment",

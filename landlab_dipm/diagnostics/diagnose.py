@@ -16,8 +16,10 @@ Runner`, so cached and on Dask when it has a client):
    ``n`` and ``i_cr`` moved against what the effect does (the calibrated
    baseline has bent it towards the effect, see
    :data:`~.candidates.SCREEN_OFFSETS`); the most
-   promising (``refine``, as the time budget allows) get a local search
-   over (strength, i_cr) by single steps, diagonals included.
+   promising (those that beat the baseline in the screen, and the best
+   :data:`MIN_REFINE` screened in any case; at most ``refine``, as the time
+   budget allows) get a local search over (strength, i_cr) by single steps,
+   diagonals included.
 5. **Cross-validation over failures** of every candidate against the
    baseline, and the verdict.
 """
@@ -40,7 +42,7 @@ from .candidates import (
 )
 from .runs import add_partition, decode_nodes, load_for_run
 from .signals import covariate_signals, error_map
-from .terrain import DERIVED_COVARIATES
+from .terrain import DERIVED_COVARIATES, DERIVED_UNITS
 
 __all__ = [
     "Diagnosis",
@@ -56,6 +58,12 @@ __all__ = [
 CANDIDATE_DERIVED = {"twi": ("water_uptake",)}
 #: Runs of the baseline calibration (successive refinement, before the polish).
 BASELINE_BUDGET = 16
+#: The best screened candidates that get the local search even when their
+#: screen points do not beat the calibrated baseline: the accuracy surface
+#: can fall by several points in one degree of i_cr (columns that stop on a
+#: footslope or run over it), so the baseline's best sits on a peak the two
+#: screen points of a candidate may both miss.
+MIN_REFINE = 2
 
 
 def _job(n_idx, icr_idx, effects=(), max_time=None):
@@ -381,6 +389,7 @@ def diagnose(
     repeats=20,
     seed=0,
     refine=None,
+    min_refine=MIN_REFINE,
     refine_budget=16,
     baseline_budget=BASELINE_BUDGET,
     minutes=None,
@@ -402,8 +411,12 @@ def diagnose(
         Seed of the splits and of the permutation tests.
     refine : int, optional
         At most this many candidates get the local search: those that beat
-        the calibrated baseline in the screen, best first (all of them by
-        default, as the time budget allows).
+        the calibrated baseline in the screen and the best ``min_refine``
+        screened, best first (all of them by default, as the time budget
+        allows).
+    min_refine : int
+        The best screened candidates refined even if they do not beat the
+        baseline in the screen (:data:`MIN_REFINE`).
     refine_budget : int
         Runs of each local search (the same for every refined candidate).
     baseline_budget : int
@@ -471,7 +484,12 @@ def diagnose(
     cands = [
         c
         for c in propose_candidates(
-            emap, cand_values, cand_kinds, signals, labels=labels
+            emap,
+            cand_values,
+            cand_kinds,
+            signals,
+            labels=labels,
+            units={**DERIVED_UNITS, **area.covariate_units},
         )
         if sources.get(c.covariate) == "area"
         or c.effect in CANDIDATE_DERIVED.get(c.covariate, ())
@@ -503,11 +521,14 @@ def diagnose(
         cands, key=lambda c: -max(_acc(r) for r in screened[c.label].values())
     )
     # refine, best screened first, every candidate that beat the baseline in
-    # the screen (at most ``refine``), each with the same budget, while the
-    # time budget lasts
+    # the screen and the best ``min_refine`` (at most ``refine``), each with
+    # the same budget, while the time budget lasts
     base_acc = _acc(base_res)
     promising = [
-        c for c in order if max(_acc(r) for r in screened[c.label].values()) > base_acc
+        c
+        for k, c in enumerate(order)
+        if k < min_refine
+        or max(_acc(r) for r in screened[c.label].values()) > base_acc
     ]
     if refine is not None:
         promising = promising[:refine]

@@ -31,7 +31,13 @@ import warnings
 import numpy as np
 from scipy import ndimage
 
-__all__ = ["DERIVED_COVARIATES", "dem_covariates", "slope_deg", "curvatures"]
+__all__ = [
+    "DERIVED_COVARIATES",
+    "DERIVED_UNITS",
+    "dem_covariates",
+    "slope_deg",
+    "curvatures",
+]
 
 #: Names and kinds of the DEM-derived covariates, in report order.
 DERIVED_COVARIATES = {
@@ -41,6 +47,16 @@ DERIVED_COVARIATES = {
     "log_drainage": "continuous",
     "twi": "continuous",
     "channel_dist": "continuous",
+}
+
+#: Units of the DEM-derived covariates.
+DERIVED_UNITS = {
+    "slope": "deg",
+    "profile_curv": "1/m",
+    "plan_curv": "1/m",
+    "log_drainage": "log10(m2)",
+    "twi": "1",
+    "channel_dist": "m",
 }
 
 _TAN_FLOOR = 1e-3

@@ -1,7 +1,7 @@
 """Load a whole study area (``AREA_FORMAT.md``) into a grid and GeoDataFrames."""
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +50,9 @@ class Area:
         float64 at node, NaN where the covariate has no data.
     covariate_kinds : dict of str to str
         ``"continuous"`` or ``"categorical"``.
+    covariate_units : dict of str to str
+        The units ``area.toml`` gives (``units = "m"``), for the covariates
+        that have them.
     """
 
     config: object
@@ -61,6 +64,7 @@ class Area:
     failure_ids_at_node: np.ndarray
     covariates: dict
     covariate_kinds: dict
+    covariate_units: dict = field(default_factory=dict)
 
     @property
     def name(self):
@@ -182,12 +186,14 @@ def load_area(
         )
         observed_mask = rasterize_polygons(observed, geo)
 
-    covariates, kinds = {}, {}
+    covariates, kinds, units = {}, {}, {}
     for cname, spec in config.covariates.items():
         values = read_raster_on(spec.path, geo, kind=spec.kind, label=name(spec.path))
         grid.add_field(f"covariate__{cname}", values, at="node")
         covariates[cname] = grid.at_node[f"covariate__{cname}"]
         kinds[cname] = spec.kind
+        if spec.units is not None:
+            units[cname] = spec.units
 
     return Area(
         config=config,
@@ -199,4 +205,5 @@ def load_area(
         failure_ids_at_node=failure_ids,
         covariates=covariates,
         covariate_kinds=kinds,
+        covariate_units=units,
     )

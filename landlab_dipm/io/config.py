@@ -32,7 +32,7 @@ DEFAULT_DEPTH_M = 2.0
 
 _TOP_KEYS = {"name", "description", "inputs", "covariates", "failures", "dipm"}
 _INPUT_KEYS = {"dem", "failures", "observed", "covariates"}
-_COVARIATE_KEYS = {"kind", "classes"}
+_COVARIATE_KEYS = {"kind", "classes", "units"}
 _FAILURE_KEYS = {"depth_attribute", "default_depth_m"}
 
 
@@ -48,11 +48,16 @@ class CovariateSpec:
         ``"continuous"`` (bilinear resampling) or ``"categorical"`` (nearest).
     classes : dict of int to str
         Optional labels of the classes of a categorical covariate.
+    units : str or None
+        Optional units of a continuous covariate (``units = "m"``, a project
+        key of ``area.toml``): the diagnostics use a covariate as an
+        erodible depth only if it is a length or has no units given.
     """
 
     path: Path
     kind: str = "continuous"
     classes: dict = field(default_factory=dict)
+    units: str | None = None
 
 
 @dataclass(frozen=True)
@@ -148,7 +153,7 @@ def _resolve(root, key, value, allow_outside):
 
 
 def _covariate_tables(tables, paths):
-    """Validate ``[covariates.NAME]`` tables; returns name -> (kind, classes)."""
+    """Validate ``[covariates.NAME]`` tables; returns name -> (kind, classes, units)."""
     out = {}
     for name, table in tables.items():
         prefix = f"covariates.{name}."
@@ -182,7 +187,10 @@ def _covariate_tables(tables, paths):
             raise _fail(
                 f"'{prefix}classes' given but '{prefix}kind' is not categorical"
             )
-        out[name] = (kind, classes)
+        units = _get(table, "units", "string", prefix, default=None)
+        if units is not None and kind == "categorical":
+            raise _fail(f"'{prefix}units' given but '{prefix}kind' is categorical")
+        out[name] = (kind, classes, units)
     return out
 
 
@@ -244,7 +252,7 @@ def parse_config(data, root, *, allow_outside=False):
         _get(data, "covariates", "table", "", default={}), cov_paths
     )
     covariates = {
-        cname: CovariateSpec(path, *cov_tables.get(cname, ("continuous", {})))
+        cname: CovariateSpec(path, *cov_tables.get(cname, ("continuous", {}, None)))
         for cname, path in cov_paths.items()
     }
 

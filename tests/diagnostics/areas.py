@@ -113,6 +113,7 @@ def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
     from landlab_dipm.scoring import confusion
     from landlab_dipm.synthetic import (
         COVARIATE_KINDS,
+        COVARIATE_UNITS,
         degrade_mask,
         make_synthetic_area,
         mask_to_polygons,
@@ -162,6 +163,8 @@ def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
         ]
         for name in area.covariates:
             lines += [f"[covariates.{name}]", f'kind = "{kinds[name]}"']
+            if name in COVARIATE_UNITS:
+                lines.append(f'units = "{COVARIATE_UNITS[name]}"')
         lines += ["[failures]", 'depth_attribute = "depth_m"']
         (work / "area.toml").write_text("\n".join(lines) + "\n")
         from landlab_dipm.effects.registry import effect_to_spec

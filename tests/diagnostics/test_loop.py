@@ -31,6 +31,11 @@ DECOY = "geology_index"
 #: One xdist worker runs this file, so each area is diagnosed once.
 pytestmark = pytest.mark.xdist_group("discovery_loop")
 
+#: Wet ground in a band along the river (about half the valley floor), not
+#: the whole floor: on a small area, wet ground under every deposit acts as
+#: a lower i_cr everywhere, which the baseline calibration absorbs.
+WET_BAND = {"wet_reach_m": 50.0}
+
 #: Cases with a built-in hidden effect: area spec, the effect and covariate
 #: the diagnosis must find.
 CASES = {
@@ -51,6 +56,7 @@ CASES = {
             ],
             "seed": 8,
             "kind": "valley",
+            "covariate_options": WET_BAND,
         },
         "water_uptake",
         "wetness",
@@ -62,6 +68,7 @@ CASES = {
             ],
             "seed": 21,
             "kind": "valley",
+            "covariate_options": WET_BAND,
         },
         "water_uptake",
         "wetness",

@@ -177,3 +177,41 @@ def test_cross_validation_rewards_a_real_effect_and_not_an_overfit():
     assert not bad["significant"] and abs(bad["cv_gain"]) < 2.0
     same = cross_validate(base, base, ids, folds)
     assert same["cv_gain"] == 0.0 and not same["significant"]
+
+
+# ---------------------------------------------------------------- candidates
+
+
+def _error_map(n=400):
+    from landlab_dipm.diagnostics.signals import ErrorMap
+
+    classes = np.tile(np.array([1, 2, 3, 0], dtype=np.uint8), n // 4)
+    return ErrorMap(
+        classes=classes,
+        sources=np.zeros(n, bool),
+        label=np.where(classes > 0, 0, -1),
+        per_failure=[],
+        shape=(20, n // 20),
+        failure_ids=np.full(n, -1),
+        elevation=np.zeros(n),
+        dx=10.0,
+    )
+
+
+def test_bed_entrainment_only_on_lengths_or_covariates_without_units():
+    from landlab_dipm.diagnostics.candidates import propose_candidates
+
+    emap = _error_map()
+    rng = np.random.default_rng(0)
+    values = {name: rng.uniform(0.0, 3.0, 400) for name in ("depth", "index", "bare")}
+    kinds = dict.fromkeys(values, "continuous")
+    units = {"depth": "m", "index": "1"}
+    cands = propose_candidates(emap, values, kinds, units=units)
+    entrain = sorted(c.covariate for c in cands if c.effect == "bed_entrainment")
+    wet = sorted(c.covariate for c in cands if c.effect == "water_uptake")
+    assert entrain == ["bare", "depth"]
+    assert wet == ["bare", "depth", "index"]
+    # a negative covariate is no depth, whatever its units
+    values["depth"][0] = -1.0
+    cands = propose_candidates(emap, values, kinds, units=units)
+    assert "depth" not in [c.covariate for c in cands if c.effect == "bed_entrainment"]

@@ -181,6 +181,20 @@ def test_covariate_class_keys_are_integers(tmp_path):
     )
 
 
+def test_covariate_units(tmp_path):
+    folder_with(tmp_path, MINIMAL, files=("dem.tif", "failures.gpkg", "s.tif"))
+    base = MINIMAL + 'covariates = { s = "s.tif" }\n[covariates.s]\n'
+    cfg = load_config(folder_with(tmp_path, base + 'units = "m"\n'))
+    assert cfg.covariates["s"].units == "m"
+    assert load_config(folder_with(tmp_path, MINIMAL)).covariates == {}
+    assert "'covariates.s.units' must be a string, got" in error_of(
+        tmp_path, base + "units = 1\n"
+    )
+    assert "'covariates.s.units' given but 'covariates.s.kind' is categorical" in (
+        error_of(tmp_path, base + 'kind = "categorical"\nunits = "m"\n')
+    )
+
+
 def test_shipped_format_example_parses(make_area):
     # The example of AREA_FORMAT.md, as the fixture writes it.
     assert "[covariates.landcover]" in AREA_TOML
