@@ -7,6 +7,13 @@ A square hexagonal lattice of N columns (d0 = 5 m, h0 = 2 m) flows down a
 - ``component``: the whole internal step of the component, grid fields,
   footprints and tracks included.
 
+At the size nearest 1e5 on one thread it also times the parts of the step
+one by one (cell sort + pair interaction, motion, grid fields), and the JSON
+(``--json``) gets a ``targets`` block: each target of the performance issue
+with the figure measured, whether it is met, by what factor it is missed, and
+where the time of a particle-step goes; plus the load average before and
+after (the figures only mean something on an idle machine).
+
     python benchmarks/bench_kernel.py [--sizes 1e3,1e4,1e5,1e6] [--threads 1,2]
                                       [--steps 20] [--json FILE]
 """
@@ -14,6 +21,7 @@ A square hexagonal lattice of N columns (d0 = 5 m, h0 = 2 m) flows down a
 import argparse
 import json
 import math
+import os
 import time
 
 import numba
@@ -70,6 +78,8 @@ def main(argv=None):
         else sorted({1, numba.config.NUMBA_NUM_THREADS})
     )
     results = []
+    breakdown = None
+    load0 = list(os.getloadavg())
     print(
         f"{'N':>9} {'thr':>3} {'kernel p-steps/s':>17} {'component p-steps/s':>20}"
         f" {'bytes/particle':>15}"
@@ -101,6 +111,24 @@ def main(argv=None):
                 status=dipm._status,
             )
 
+        if n == min(sizes, key=lambda v: abs(math.log(v / 1e5))) and 1 in threads:
+            numba.set_num_threads(1)
+            kernel_step()
+            parts = {
+                "sort_and_interaction": dipm._refresh_heights,
+                "motion": lambda d=dipm, t=dt: _advance(d, t),
+                "grid_fields": dipm._record_grid,
+                "whole_step": lambda d=dipm: d._substep(1.0),
+            }
+            n_now = int(dipm.particles.active.sum())
+            breakdown = {
+                key: 1e9 * time_steps(fn, steps) / (steps * n_now)
+                for key, fn in parts.items()
+            }
+            print(
+                f"ns per particle-step at {n_now}, 1 thread: "
+                + ", ".join(f"{k} {v:.0f}" for k, v in breakdown.items())
+            )
         for thr in threads:
             numba.set_num_threads(thr)
             kernel_step()
@@ -133,10 +161,110 @@ def main(argv=None):
         print(
             f"cost per particle-step, {ns[-1]} vs {lo}: {cost[ns[-1]] / cost[lo]:.2f}x"
         )
+    out = {
+        "load_avg_start": load0,
+        "load_avg_end": list(os.getloadavg()),
+        "results": results,
+        "breakdown_ns_per_particle_step": breakdown,
+        "targets": targets(results, breakdown),
+    }
+    for t in out["targets"]:
+        print(
+            f"target {t['target']}: {'met' if t['met'] else 'MISSED'} "
+            f"({t['measured']:.3g} vs {t['limit']:.3g})"
+            + (f"; short by {t['short_by']:.2f}x" if not t["met"] else "")
+        )
     if args.json_path:
         with open(args.json_path, "w") as f:
-            json.dump({"results": results}, f, indent=2)
+            json.dump(out, f, indent=2)
     return results
+
+
+def _advance(dipm, dt):
+    from landlab_dipm.kernels.motion import advance
+
+    p = dipm.particles
+    advance(
+        p.x, p.y, p.vx, p.vy, accel=(dipm._ax, dipm._ay), h=p.h, n=p.manning_n,
+        tan_icr=p.tan_icr, active=p.active, bed_gradient=dipm._grad,
+        grid_geometry=dipm._geom, dt=dt, node=p.node, status=dipm._status,
+    )  # fmt: skip
+
+
+def _row(results, n, thr):
+    rows = [r for r in results if r["threads"] == thr]
+    if not rows:
+        return None
+    return min(rows, key=lambda r: abs(math.log(r["n_particles"] / n)))
+
+
+def targets(results, breakdown=None):
+    """The performance issue's targets against ``results`` (see the docstring)."""
+    out = []
+    one, two = _row(results, 1e5, 1), _row(results, 1e5, 2)
+    if one:
+        rate = one["particle_steps_per_s"]
+        t = {
+            "target": "kernel >= 1e7 particle-steps/s on 1 thread at 1e5",
+            "n_particles": one["n_particles"],
+            "measured": rate,
+            "limit": 1e7,
+            "met": rate >= 1e7,
+            "short_by": 1e7 / rate,
+        }
+        if not t["met"] and breakdown:
+            ns = {k: round(v, 1) for k, v in breakdown.items()}
+            t["why"] = (
+                f"a whole step costs {ns['whole_step']} ns per particle, "
+                f"100 ns would be needed: sort + pair interaction "
+                f"{ns['sort_and_interaction']} ns (about 25 candidates, 14 "
+                f"neighbours within d_lim, each with a sqrt and a kernel "
+                f"evaluation), motion {ns['motion']} ns (bilinear gradient "
+                f"reads), grid fields {ns['grid_fields']} ns"
+            )
+        out.append(t)
+    if one and two:
+        for key, what in (
+            ("particle_steps_per_s", "kernel"),
+            ("component_particle_steps_per_s", "component"),
+        ):
+            ratio = two[key] / one[key]
+            out.append(
+                {
+                    "target": f"{what}: 2 threads >= 1.7x 1 thread at 1e5",
+                    "n_particles": one["n_particles"],
+                    "measured": ratio,
+                    "limit": 1.7,
+                    "met": ratio >= 1.7,
+                    "short_by": 1.7 / ratio,
+                }
+            )
+    base = {r["n_particles"]: r for r in results if r["threads"] == 1}
+    small = [n for n in base if n >= 1e4]
+    if len(small) >= 2:
+        lo, hi = min(small), max(small)
+        growth = base[lo]["particle_steps_per_s"] / base[hi]["particle_steps_per_s"]
+        out.append(
+            {
+                "target": f"cost per particle-step {hi} vs {lo} <= 1.3x",
+                "measured": growth,
+                "limit": 1.3,
+                "met": growth <= 1.3,
+                "short_by": growth / 1.3,
+            }
+        )
+    if results:
+        bpp = max(r["bytes_per_particle"] for r in results)
+        out.append(
+            {
+                "target": "<= 300 bytes of state per particle",
+                "measured": float(bpp),
+                "limit": 300.0,
+                "met": bpp <= 300,
+                "short_by": bpp / 300.0,
+            }
+        )
+    return out
 
 
 if __name__ == "__main__":

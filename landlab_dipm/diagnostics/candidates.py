@@ -53,6 +53,7 @@ __all__ = [
     "make_folds",
     "cross_validate",
     "propose_candidates",
+    "wet_threshold",
 ]
 
 #: When a candidate counts (see the module docstring).
@@ -73,16 +74,19 @@ STRENGTHS = {
 SCREEN = 2
 #: Grid steps (n, i_cr) of the screen's points from the baseline's best, in
 #: the direction of shorter runout for an effect that lengthens it (longer
-#: for one that shortens it): a calibrated baseline has already bent i_cr
-#: towards what the missing effect does, by several degrees where the effect
-#: is strong (n matters much less once it is above about 0.07, see
-#: docs/calibration.md). The last is used alone when time is short.
-SCREEN_OFFSETS = ((0, 2), (0, 4))
+#: for one that shortens it): a calibrated baseline has already bent its
+#: parameters towards what the missing effect does, i_cr by several degrees
+#: where the effect is strong, or n (a baseline that lacks entrained volume
+#: calibrates to a low n, 0.04 where the truth has 0.1). Steps of 1, 2 and 4
+#: in i_cr, 2 and 4 in n. When time is short the first ones are left out.
+SCREEN_OFFSETS = ((0, 1), (2, 0), (0, 2), (4, 0), (0, 4))
 #: Uptake rate (1/s) of the water_uptake candidates: fast, so that "wet" acts at once.
 WATER_RATE = 0.2
-#: Zone quantile of the wet threshold of a water_uptake candidate on a
-#: continuous covariate: wet is the upper 40 % of the values met in the zone
-#: (the strength of the candidate is then its ``reduction``).
+#: Zone quantiles tried as the wet threshold of a water_uptake candidate on
+#: a continuous covariate (see :func:`wet_threshold`); the strength of the
+#: candidate is then its ``reduction``.
+WET_QUANTILES = tuple(round(0.3 + 0.05 * k, 2) for k in range(13))
+#: The threshold's quantile when no quantile shows the contrast.
 WET_QUANTILE = 0.6
 
 
@@ -349,6 +353,54 @@ def _class_shares(values, mask):
     return {int(a): float(b) / codes.size for a, b in zip(u, c, strict=True)}
 
 
+def wet_threshold(values, emap, quantiles=WET_QUANTILES, min_share=0.05):
+    """Wet threshold of a continuous covariate, read from the baseline's errors.
+
+    Wet ground makes the flows run farther than the calibrated baseline, so
+    its cells carry the baseline's FN (observed, not reached) and the dry
+    ones its FP. Of the zone quantiles ``quantiles`` of the covariate (each
+    side keeping at least ``min_share`` of the zone), the threshold is the one
+    with the largest contrast of the mean error code (FN +1, FP -1, TP 0)
+    at or above it minus below it; the zone quantile :data:`WET_QUANTILE`
+    when none has a positive contrast.
+
+    Returns
+    -------
+    float
+        Rounded to 4 significant digits.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> v = np.linspace(0.0, 1.0, 101)
+    >>> fn = v >= 0.7                        # the model runs too short there
+    >>> emap = SimpleNamespace(zone=np.ones(101, bool),
+    ...                        mask=lambda k: fn if k == "FN" else ~fn & (v < 0.2))
+    >>> float(wet_threshold(v, emap))
+    0.7
+    """
+    zone = emap.zone
+    v = np.asarray(values, float)
+    code = np.zeros(v.size)
+    code[emap.mask("FN")] = 1.0
+    code[emap.mask("FP")] = -1.0
+    ok = zone & np.isfinite(v)
+    vz, cz = v[ok], code[ok]
+    best, cut = 0.0, None
+    for q in quantiles:
+        t = float(np.quantile(vz, q))
+        above = vz >= t
+        share = above.mean()
+        if share < min_share or share > 1.0 - min_share:
+            continue
+        contrast = cz[above].mean() - cz[~above].mean()
+        if contrast > best + 1e-12:
+            best, cut = contrast, t
+    if cut is None:
+        cut = float(np.quantile(vz, WET_QUANTILE))
+    return float(f"{cut:.4g}")
+
+
 def _rho_by_class(signals, covariate):
     """``{class: Spearman rho of path share with the runout error}``."""
     return {
@@ -396,8 +448,8 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
       the class of the smallest;
     - ``water_uptake`` x categorical: wet is the class of the smallest rho
       (strength: ``reduction``);
-    - ``water_uptake`` x continuous: wet at or above the zone quantile
-      :data:`WET_QUANTILE` of the covariate (strength: ``reduction``);
+    - ``water_uptake`` x continuous: wet at or above :func:`wet_threshold`
+      (strength: ``reduction``);
     - ``bed_entrainment`` x continuous (non-negative) that is a length
       (:data:`LENGTH_UNITS`) or declares no units: the covariate is the
       erodible depth (m), strength ``E``.
@@ -460,14 +512,15 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
             v = v[np.isfinite(v)]
             if v.size < 10 or np.ptp(v) == 0:
                 continue
-            cut = float(f"{np.quantile(v, WET_QUANTILE):.4g}")
+            cut = wet_threshold(values, emap)
             if cut > np.min(v):
                 out.append(
                     Candidate(
                         "water_uptake",
                         name,
                         {"covariate": name, "rate": WATER_RATE, "threshold": cut},
-                        why=f"wet at or above {cut:g} (zone quantile {WET_QUANTILE})",
+                        why=f"wet at or above {cut:g} (the baseline runs too "
+                        "short above it)",
                     )
                 )
             unit = units.get(name)

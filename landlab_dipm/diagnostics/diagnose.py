@@ -501,11 +501,17 @@ def diagnose(
     screened = {}
     jobs = []
     offsets = SCREEN_OFFSETS
-    if clock.affordable(runner) < len(SCREEN_OFFSETS) * len(cands) + refine_budget:
-        offsets = SCREEN_OFFSETS[-1:]
+    while (
+        len(offsets) > 1
+        and clock.affordable(runner) < len(offsets) * len(cands) + refine_budget
+    ):
+        offsets = offsets[1:]
+    if offsets != SCREEN_OFFSETS:
         notes.append(
-            "time budget: every candidate screened at one point (i_cr moved "
-            f"{SCREEN_OFFSETS[-1][1]} steps against the effect)"
+            f"time budget: every candidate screened at {len(offsets)} point(s) "
+            "(i_cr moved "
+            + ", ".join(str(dj) for _, dj in offsets)
+            + " steps against the effect)"
         )
     n_i, n_j = len(N_VALUES), len(ICR_VALUES)
     for c in cands:
