@@ -62,7 +62,9 @@ def make(out):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=ROOT / "outputs" / "mtsthelens_2021_dod")
+    ap.add_argument(
+        "--out", type=Path, default=ROOT / "outputs" / "mtsthelens_2021_dod"
+    )
     make(ap.parse_args(argv).out)
 
 

@@ -533,8 +533,7 @@ def diagnose(
     promising = [
         c
         for k, c in enumerate(order)
-        if k < min_refine
-        or max(_acc(r) for r in screened[c.label].values()) > base_acc
+        if k < min_refine or max(_acc(r) for r in screened[c.label].values()) > base_acc
     ]
     if refine is not None:
         promising = promising[:refine]
