@@ -210,15 +210,51 @@ def _simulated(area, result):
 
 
 def _null_maps(area, family, best):
-    """Error maps of the neighbours of the best point against the best run."""
+    """Null error maps: what a mis-set parameter and a mapped outline produce.
+
+    The runs at the neighbours of the best point scored against the best
+    run; and the best run scored against its own outline as a mapper might
+    draw it (:data:`OUTLINE_NULLS`: shrunk or grown by a cell, gaps of up to
+    two cells between lobes filled). Those errors lie at the margins of the
+    paths and between lobes, farther from the channels and on other
+    curvatures, whatever the physics.
+    """
     i0, j0 = family.points[best]["index"]
-    ref = _simulated(area, family.results[best])
+    best_res = family.results[best]
+    ref = _simulated(area, best_res)
     maps = []
     for point, res in zip(family.points, family.results, strict=True):
         i, j = point["index"]
         if (i, j) != (i0, j0) and abs(i - i0) + abs(j - j0) == 1:
             maps.append(run_error_map(area, res, observed=ref))
+    image = ref.reshape(area.geo.shape)
+    for outline in OUTLINE_NULLS.values():
+        maps.append(run_error_map(area, best_res, observed=outline(image).ravel()))
     return maps
+
+
+def _disk(radius):
+    r = np.arange(-radius, radius + 1)
+    return r[:, None] ** 2 + r[None, :] ** 2 <= radius**2
+
+
+def _morph(op, radius):
+    def apply(image):
+        from scipy import ndimage
+
+        return getattr(ndimage, op)(image, structure=_disk(radius))
+
+    return apply
+
+
+#: Outlines a mapper could draw around a simulated footprint (the null maps
+#: of the covariate signals): one cell in, one cell out, gaps of up to two
+#: cells filled.
+OUTLINE_NULLS = {
+    "shrunk by 1 cell": _morph("binary_erosion", 1),
+    "grown by 1 cell": _morph("binary_dilation", 1),
+    "gaps of 2 cells filled": _morph("binary_closing", 2),
+}
 
 
 def _volumes(area):

@@ -378,7 +378,10 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
         "against every covariate, the area's and the DEM-derived ones. p: "
         "permutation over failures; p adj.: Holm over all rows; null: the same "
         "statistic for runs at neighbouring (n, i_cr) scored against the "
-        "calibrated run (what a mis-set parameter produces). Strong: p adj. < "
+        "calibrated run (what a mis-set parameter produces) and for the "
+        "calibrated run against its own outline shrunk or grown by a cell or "
+        "with gaps of two cells filled (what a mapped outline produces), the "
+        "largest. Strong: p adj. < "
         "0.05 and the effect at least its threshold (SMD 0.5, share 0.10, rho "
         "0.5) and twice the null.",
         "",

@@ -36,7 +36,10 @@ distal ends of the paths, which are flatter, wetter, nearer the channels than
 the rest of the zone, whatever the cause: any error, even one a global change
 of ``n`` or ``i_cr`` would remove, correlates with slope. So every statistic
 is also computed for *null maps*: runs at neighbouring ``(n, i_cr)`` scored
-against the calibrated run itself. What such a mismatch produces is
+against the calibrated run itself, and the calibrated run against its own
+outline shrunk or grown by a cell or with gaps of two cells between lobes
+filled (what a mapper's outline makes: smoothing, generalisation,
+misregistration). What such a mismatch produces is
 ``null_effect_size`` (the largest in magnitude over the null maps); a signal
 is ``strong`` only when it is clearly larger (:data:`STRONG`).
 """
