@@ -125,9 +125,10 @@ def main(argv=None):
     ap.add_argument(
         "--minutes",
         type=float,
-        default=9.0,
-        help="time budget: candidate refinement stops when it no longer fits "
-        "(default 9; every candidate is screened regardless)",
+        default=8.5,
+        help="time budget: the screen is cut and candidate refinement stops "
+        "when they no longer fit (default 8.5; every candidate is screened at "
+        "one point at least, and the report takes some seconds more)",
     )
     args = ap.parse_args(argv)
     if args.folds < 2:

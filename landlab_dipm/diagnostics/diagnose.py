@@ -408,12 +408,19 @@ class _Clock:
         self.workers = max(1, int(workers))
 
     def affordable(self, runner):
+        """Runs that still fit: the time left over the mean run time, the
+        larger of all computed runs' and the last 8 (the later runs sit near
+        the calibrated point, where the candidates run, and take longer than
+        the coarse grid's)."""
         if self.deadline is None:
             return 10**9
         left = self.deadline - time.perf_counter()
         if runner.ran == 0:
             return 10**9 if left > 0 else 0
         mean = runner.run_seconds / runner.ran
+        recent = runner.run_times[-8:]
+        if recent:
+            mean = max(mean, sum(recent) / len(recent))
         return max(0, int(left * self.workers / max(mean, 1e-3)))
 
 
@@ -536,18 +543,20 @@ def diagnose(
     cap = _time_cap(base_res)
     screened = {}
     jobs = []
+    # the screen leaves time for the local searches of ``min_refine``
+    # candidates, or is cut to its last points
     offsets = SCREEN_OFFSETS
+    keep = max(1, min_refine) * refine_budget
     while (
-        len(offsets) > 1
-        and clock.affordable(runner) < len(offsets) * len(cands) + refine_budget
+        len(offsets) > 1 and clock.affordable(runner) < len(offsets) * len(cands) + keep
     ):
         offsets = offsets[1:]
     if offsets != SCREEN_OFFSETS:
         notes.append(
             f"time budget: every candidate screened at {len(offsets)} point(s) "
-            "(i_cr moved "
-            + ", ".join(str(dj) for _, dj in offsets)
-            + " steps against the effect)"
+            "((n, i_cr) grid steps against the effect: "
+            + ", ".join(f"({di}, {dj})" for di, dj in offsets)
+            + ")"
         )
     n_i, n_j = len(N_VALUES), len(ICR_VALUES)
     for c in cands:

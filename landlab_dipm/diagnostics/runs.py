@@ -323,6 +323,8 @@ class Runner:
         Runs computed and runs found in the cache so far.
     run_seconds : float
         Sum of the wall-clock time of the computed runs.
+    run_times : list of float
+        The wall-clock time of each computed run, in the order they ended.
     """
 
     def __init__(
@@ -345,6 +347,7 @@ class Runner:
         self.ran = 0
         self.cached = 0
         self.run_seconds = 0.0
+        self.run_times = []
         self._memo = {}
 
     @property
@@ -390,6 +393,7 @@ class Runner:
             self._memo[key] = result
             self.ran += 1
             self.run_seconds += float(result.get("run_time_s", 0.0))
+            self.run_times.append(float(result.get("run_time_s", 0.0)))
         return [self._memo[key] for key, _, _ in prepared]
 
     def _compute(self, todo):

@@ -30,11 +30,11 @@ from landlab_dipm.synthetic import read_truth
 DECOY = "geology_index"
 
 
-
 def _group(name):
     """One xdist worker per area (``--dist loadgroup``): each area is made and
     diagnosed once, and two areas are diagnosed at once on two workers."""
     return pytest.mark.xdist_group(f"discovery_{name}")
+
 
 #: Wet ground in a band along the river (about half the valley floor), not
 #: the whole floor: on a small area, wet ground under every deposit acts as
@@ -103,21 +103,17 @@ FAST = {"wet_a"}
 SHAPE = {"shape": (120, 120), "n_failures": 20}
 
 
-#: Known failures of the loop on these small areas (80 x 80 cells, 16
-#: failures), measured with DIPM_SLOW_TESTS=1: a correlated covariate wins
-#: (the valley-floor fields for wetness), the decoy or another covariate
-#: ranks first, or no candidate is significant. Strict: a case that starts
-#: passing fails the suite until it is taken off this list.
+#: Known failures of the loop on these areas, measured with
+#: DIPM_SLOW_TESTS=1: the right candidate ranks first but is not significant
+#: (too few of the 20 failures gain on held-out folds). Strict: a case that
+#: starts passing fails the suite until it is taken off this list.
 KNOWN_FAILING = {
-    "entrainment_a": "landcover_roughness ranks first, no candidate gains; the "
-    "hidden effect is too weak here (truth - baseline = 1.0 point)",
-    "entrainment_b": "bed_entrainment ranks first on the decoy geology_index",
-    "wet_a": "water_uptake on the decoy geology_index ranks first and is "
-    "significant (+7.9 cross-validated): on 800 m the smooth decoy field "
-    "follows the wet valley floor",
-    "wet_b": "water_uptake on landcover class 1 ranks first",
-    "roughness_a": "landcover_roughness on landcover ranks first, not significant",
-    "roughness_b": "landcover_roughness on landcover ranks first, not significant",
+    "entrainment_b": "bed_entrainment on soil_depth ranks first (+1.1 "
+    "cross-validated) but is not significant (58 % of folds gain, p 0.18): "
+    "its local search keeps the screen's n of 0.06 (the truth has 0.1)",
+    "wet_b": "water_uptake on wetness ranks first (+2.4 cross-validated) but "
+    "is not significant (64 % of folds gain, p 0.14); water_uptake on the "
+    "decoy geology_index is second (+2.2, not significant either)",
 }
 
 
