@@ -105,6 +105,15 @@ def test_failure_mid_write_leaves_previous_outputs(tiny_area, tmp_path, monkeypa
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 
+def _default_sigint():
+    """In the child before exec: SIGINT unblocked and at its default, as in a
+    terminal. The signal mask and an ignored SIGINT are inherited, and under
+    ``pytest -n 2`` the test process had SIGINT blocked or ignored by then
+    (the run went on to exit 0 on a clean-clone CI run, twice)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_leaves_previous_outputs_and_no_partial_files(tiny_area, tmp_path):
     out = tmp_path / "out"
     run_area(tiny_area, out_dir=out)
@@ -126,6 +135,7 @@ def test_sigint_leaves_previous_outputs_and_no_partial_files(tiny_area, tmp_path
         stderr=subprocess.PIPE,
         text=True,
         cwd=ROOT,
+        preexec_fn=_default_sigint,
     )
     seen = ""
     deadline = time.monotonic() + 120
@@ -135,15 +145,7 @@ def test_sigint_leaves_previous_outputs_and_no_partial_files(tiny_area, tmp_path
             break
         seen += chunk
     assert "DIPM" in seen, seen  # the run is under way
-    # Ctrl-C until it stops: once, under a loaded CI machine, a single
-    # SIGINT left the run going to completion (exit 0); not reproduced alone
-    for _ in range(20):
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=3)
-            break
-        except subprocess.TimeoutExpired:
-            continue
+    proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130
     assert "interrupted" in err
