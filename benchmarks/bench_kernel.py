@@ -86,30 +86,12 @@ def main(argv=None):
     )
     for n in sizes:
         dipm = build(n)
-        p = dipm.particles
         dt = 0.05
         steps = max(3, min(args.steps, int(2e7 // n)))
 
-        def kernel_step(dipm=dipm, p=p, dt=dt):
+        def kernel_step(dipm=dipm, dt=dt):
             dipm._refresh_heights()
-            from landlab_dipm.kernels.motion import advance
-
-            advance(
-                p.x,
-                p.y,
-                p.vx,
-                p.vy,
-                accel=(dipm._ax, dipm._ay),
-                h=p.h,
-                n=p.manning_n,
-                tan_icr=p.tan_icr,
-                active=p.active,
-                bed_gradient=dipm._grad,
-                grid_geometry=dipm._geom,
-                dt=dt,
-                node=p.node,
-                status=dipm._status,
-            )
+            _advance(dipm, dt)
 
         if n == min(sizes, key=lambda v: abs(math.log(v / 1e5))) and 1 in threads:
             numba.set_num_threads(1)
@@ -134,11 +116,7 @@ def main(argv=None):
             kernel_step()
             tk = time_steps(kernel_step, steps)
             tc = time_steps(lambda d=dipm: d._substep(1.0), steps)
-            n_active = (
-                int(p.active.sum())
-                if p is dipm.particles
-                else int(dipm.particles.active.sum())
-            )
+            n_active = int(dipm.particles.active.sum())
             buffers = 2 * 8 + 3 * 8  # ax, ay + cell_of, order, status
             bpp = dipm.particles.nbytes_per_particle() + buffers
             row = {
@@ -181,6 +159,7 @@ def main(argv=None):
 
 
 def _advance(dipm, dt):
+    """The motion kernel alone: one explicit step of every particle."""
     from landlab_dipm.kernels.motion import advance
 
     p = dipm.particles

@@ -48,6 +48,8 @@ import numpy as np
 from affine import Affine
 from scipy import ndimage
 
+from .outlines import close_gaps, disk
+
 __all__ = [
     "DEFAULT_CRS",
     "LANDCOVER_CLASSES",
@@ -899,12 +901,6 @@ def truth_run(
     return (mask, model) if return_model else mask
 
 
-def _disk(radius):
-    r = int(radius)
-    yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
-    return xx**2 + yy**2 <= radius**2 + 1e-9
-
-
 def degrade_mask(mask, *, seed, closing=2, opening=1, blur=1.0, shift=1.0, min_cells=4):
     """What a mapper draws of an affected area: smooth, slightly off, no holes.
 
@@ -944,9 +940,9 @@ def degrade_mask(mask, *, seed, closing=2, opening=1, blur=1.0, shift=1.0, min_c
     pad = max(closing, opening, int(math.ceil(3 * blur)), int(math.ceil(shift))) + 1
     work = np.pad(m, pad)
     if closing > 0:
-        work = ndimage.binary_closing(work, structure=_disk(closing))
+        work = close_gaps(work, closing)
     if opening > 0:
-        work = ndimage.binary_opening(work, structure=_disk(opening))
+        work = ndimage.binary_opening(work, structure=disk(opening))
     soft = work.astype(float)
     if blur > 0:
         soft = ndimage.gaussian_filter(soft, blur)

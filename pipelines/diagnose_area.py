@@ -26,6 +26,8 @@ PROG = "diagnose_area.py"
 
 def add_common(ap):
     """Options shared with compare_area.py."""
+    from landlab_dipm.cli import add_cluster_options
+
     ap.add_argument("area", help="name under data_samples/ or path to an area folder")
     ap.add_argument(
         "--out", type=Path, default=None, metavar="DIR", help="output folder"
@@ -37,20 +39,7 @@ def add_common(ap):
         metavar="K",
         help="folds over failures (default 5)",
     )
-    where = ap.add_mutually_exclusive_group()
-    where.add_argument(
-        "--scheduler", metavar="ADDRESS", help="dask scheduler, e.g. tcp://host:8786"
-    )
-    where.add_argument(
-        "--serial", action="store_true", help="run here, one after another"
-    )
-    ap.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        metavar="N",
-        help="worker processes of the local cluster (default: the cores)",
-    )
+    add_cluster_options(ap)
     ap.add_argument(
         "--cache",
         type=Path,
@@ -66,24 +55,10 @@ def add_common(ap):
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
-def start_client(args, stack):
-    """The dask client (None with --serial): ``--scheduler``, or the sweeps'
-    :func:`~landlab_dipm.study.local_cluster`."""
-    if args.serial:
-        return None
-    from distributed import Client
-
-    from landlab_dipm.study import local_cluster
-
-    if args.scheduler:
-        return stack.enter_context(Client(args.scheduler))
-    cluster = stack.enter_context(local_cluster(args.workers))
-    return stack.enter_context(Client(cluster))
-
-
 def make_runner(args, stack, folder, cache):
     """``(runner, client)``: the run cache of ``folder``, on the client of
     :func:`start_client`, with a progress bar unless ``--quiet``."""
+    from landlab_dipm.cli import start_client
     from landlab_dipm.diagnostics import Runner
 
     client = start_client(args, stack)

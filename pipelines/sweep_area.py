@@ -87,20 +87,9 @@ def parse_args(argv):
         metavar="NAME.PARAM=RANGE",
         help="sweep an effect parameter too, e.g. water_uptake.reduction=0:0.8:5",
     )
-    where = ap.add_mutually_exclusive_group()
-    where.add_argument(
-        "--scheduler", metavar="ADDRESS", help="dask scheduler, e.g. tcp://host:8786"
-    )
-    where.add_argument(
-        "--serial", action="store_true", help="run in this process, one after another"
-    )
-    ap.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        metavar="N",
-        help="worker processes of the local cluster (default: the cores)",
-    )
+    from landlab_dipm.cli import add_cluster_options
+
+    add_cluster_options(ap)
     ap.add_argument(
         "--threads",
         type=int,
@@ -133,9 +122,8 @@ def parse_args(argv):
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(_glue_negative(sys.argv[1:] if argv is None else argv))
-    for opt in ("workers", "threads"):
-        if getattr(args, opt) is not None and getattr(args, opt) < 1:
-            ap.error(f"--{opt} must be at least 1")
+    if args.threads is not None and args.threads < 1:
+        ap.error("--threads must be at least 1")
     if not args.margin >= 0:
         ap.error("--margin must be >= 0")
     return args
@@ -151,23 +139,9 @@ def effect_ranges(items):
     return out
 
 
-def start_client(args, stack):
-    """The dask client of the run (None for --serial)."""
-    if args.serial:
-        return None
-    from distributed import Client
-
-    from landlab_dipm.study import local_cluster
-
-    if args.scheduler:
-        return stack.enter_context(Client(args.scheduler))
-    cluster = local_cluster(args.workers)
-    stack.enter_context(cluster)
-    return stack.enter_context(Client(cluster))
-
-
 def main(argv=None):
     args = parse_args(argv)
+    from landlab_dipm.cli import start_client
     from landlab_dipm.study import ParameterGrid, Sweep, study_area
 
     try:

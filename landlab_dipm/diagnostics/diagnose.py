@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..outlines import close_gaps, grow, shrink
 from .candidates import (
     ICR_VALUES,
     N_VALUES,
@@ -233,27 +234,13 @@ def _null_maps(area, family, best):
     return maps
 
 
-def _disk(radius):
-    r = np.arange(-radius, radius + 1)
-    return r[:, None] ** 2 + r[None, :] ** 2 <= radius**2
-
-
-def _morph(op, radius):
-    def apply(image):
-        from scipy import ndimage
-
-        return getattr(ndimage, op)(image, structure=_disk(radius))
-
-    return apply
-
-
 #: Outlines a mapper could draw around a simulated footprint (the null maps
 #: of the covariate signals): one cell in, one cell out, gaps of up to two
 #: cells filled.
 OUTLINE_NULLS = {
-    "shrunk by 1 cell": _morph("binary_erosion", 1),
-    "grown by 1 cell": _morph("binary_dilation", 1),
-    "gaps of 2 cells filled": _morph("binary_closing", 2),
+    "shrunk by 1 cell": shrink,
+    "grown by 1 cell": grow,
+    "gaps of 2 cells filled": close_gaps,
 }
 
 
