@@ -4,7 +4,11 @@
 plus the given effects, with their parameters as given) **the same way**:
 the same search over the same ``(n, i_cr)`` grid
 (:func:`~.diagnose.calibrate_with_effects`), through the same run cache, so
-the runs a diagnosis already made are not repeated. Besides the two
+the runs a diagnosis already made are not repeated. The extended model holds
+the baseline (its effects switched off), so its search also climbs from the
+baseline's calibrated point, as the diagnosis's local searches do: the
+accuracy surface has several peaks, and the coarse search of the extended
+model alone can settle on another one. Besides the two
 calibrated scores it gives an accuracy ladder (paper defaults, calibrated
 baseline, effect added at the baseline's parameters, extended calibrated),
 the per-failure change and, with enough failures, the cross-validated gain
@@ -144,8 +148,12 @@ def compare(
     if not effects:
         raise ValueError("compare needs at least one effect to add")
     baseline = calibrate_with_effects(runner, (), budget=budget, name="baseline")
-    extended = calibrate_with_effects(runner, effects, budget=budget, name="extended")
     pb = baseline.points[baseline.best()]
+    # the extended model holds the baseline (its effects at zero): its search
+    # also climbs from where the baseline was calibrated
+    extended = calibrate_with_effects(
+        runner, effects, budget=budget, name="extended", starts=[pb["index"]]
+    )
     at_base = {k: pb[k] for k in ("manning_n", "critical_angle_deg")}
     default_run, added_run = runner.run([(PAPER_DEFAULTS, ()), (at_base, effects)])
     rb = baseline.results[baseline.best()]

@@ -82,7 +82,15 @@ def _acc(result):
 
 
 def calibrate_with_effects(
-    runner, effects=(), *, budget=BASELINE_BUDGET, name=None, stop=None, polish=2
+    runner,
+    effects=(),
+    *,
+    budget=BASELINE_BUDGET,
+    name=None,
+    stop=None,
+    polish=2,
+    starts=(),
+    climb=4,
 ):
     """Calibrate ``(n, i_cr)`` with fixed effects on the ``N_VALUES`` x
     ``ICR_VALUES`` grid.
@@ -94,7 +102,11 @@ def calibrate_with_effects(
     full sweep's 74.4 %). Then up to ``polish`` rounds over the 8 grid
     neighbours of the best, until none is better: the candidates get the same
     local search, so the baseline is not left at a coarser optimum than they
-    are. ``stop()``, asked after every stage, ends it early (a time budget).
+    are. From each of ``starts`` (grid indices, e.g. the calibrated
+    baseline's point when the effects are added to it) a hill climb of up to
+    ``climb`` such rounds follows: the surface has several peaks, and the
+    smooth fit can settle on another one than the one next to a known good
+    point. ``stop()``, asked after every stage, ends it early (a time budget).
 
     Returns
     -------
@@ -135,25 +147,50 @@ def calibrate_with_effects(
             points = steps.send(scores)
         except StopIteration:
             break
+
+    def climb_from(start, rounds):
+        """Move to the best of the 8 grid neighbours while one is better."""
+        here = tuple(start)
+        for _ in range(rounds):
+            polls = _neighbours8(here, shape)
+            fresh = [p for p in polls if p not in seen]
+            if stop is not None and stop():
+                return
+            if fresh:
+                objective(fresh)
+            top = max([here, *polls], key=lambda p: _acc(seen[p]))
+            if _acc(seen[top]) <= _acc(seen[here]):
+                return
+            here = top
+
     # polish: the 8 grid neighbours of the best, until none is better; this
     # also gives the signals their null maps (the neighbours' runs)
     for _ in range(polish):
         best = family.points[family.best()]["index"]
-        polls = [
-            (best[0] + di, best[1] + dj)
-            for di in (-1, 0, 1)
-            for dj in (-1, 0, 1)
-            if (di or dj)
-            and 0 <= best[0] + di < shape[0]
-            and 0 <= best[1] + dj < shape[1]
-            and (best[0] + di, best[1] + dj) not in seen
-        ]
+        polls = [p for p in _neighbours8(best, shape) if p not in seen]
         if not polls or (stop is not None and stop()):
             break
         objective(polls)
         if family.points[family.best()]["index"] == best:
             break
+    for start in starts:
+        start = tuple(int(v) for v in start)
+        if start not in seen:
+            if stop is not None and stop():
+                break
+            objective([start])
+        climb_from(start, climb)
     return family
+
+
+def _neighbours8(index, shape):
+    i, j = index
+    return [
+        (i + di, j + dj)
+        for di in (-1, 0, 1)
+        for dj in (-1, 0, 1)
+        if (di or dj) and 0 <= i + di < shape[0] and 0 <= j + dj < shape[1]
+    ]
 
 
 def calibrate_baseline(runner, *, budget=BASELINE_BUDGET, stop=None):

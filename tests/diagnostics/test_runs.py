@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 from areas import hidden_effect_area
 
-from landlab_dipm.diagnostics.runs import Runner, decode_nodes, run_detailed
+from landlab_dipm.diagnostics.runs import (
+    Runner,
+    add_partition,
+    decode_nodes,
+    load_for_run,
+    run_detailed,
+)
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +31,11 @@ def test_run_detailed_agrees_with_the_study_run(tiny):
     assert (res["tp"], res["fp"], res["fn"]) == (ref["tp"], ref["fp"], ref["fn"])
     # the simulated mask and the per-failure scores are consistent with it
     assert len(decode_nodes(res["simulated"])) == res["tp"] + res["fp"]
-    assert sum(r["tp"] for r in res["per_failure"]) >= res["tp"] * 0  # per failure
+    # every simulated or observed cell goes to one failure: the shares add up
+    area, _ = load_for_run(tiny)
+    add_partition(area, res)
+    for key in ("tp", "fp", "fn"):
+        assert sum(r[key] for r in res["partition"]) == res[key], key
     ids = sorted(r["failure_id"] for r in res["per_failure"])
     assert ids == list(range(len(ids))) and len(ids) >= 2
     for fid, code in res["footprints"].items():
