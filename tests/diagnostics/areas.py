@@ -70,33 +70,38 @@ def hidden_effect_area(folder, *, effects, seed, shape=(64, 64), n_failures=10, 
     )
 
 
-def _road_line(terrain, failures, rng):
-    """A road across the slopes below the failures: a band of cells about two
-    cells wide, along the contour 60 % of the way down from the failures'
-    toes to the valley floor."""
+def _road_line(area, free, sources):
+    """A road across the paths of the flows: a band about two cells wide
+    along one contour, placed halfway down the flows' runouts.
+
+    ``free`` is the affected mask of a truth run without the road, ``sources``
+    the failure cells. Every deposit of ``free`` gives the elevation halfway
+    between its lowest source cell and its lowest cell; the road follows the
+    median of those along the contour, off the valley floor and at least two
+    cells from any failure, so that about half of the flows reach it.
+    """
+    from scipy import ndimage
+
+    terrain = area.terrain
     z = terrain.elevation
     floor = terrain.floor
-    zf = np.median(z[floor]) if floor.any() else z.min()
-    toes = []
-    for geom in failures.geometry:
-        minx, miny, maxx, maxy = geom.bounds
-        c0 = int((minx - terrain.xy_of_lower_left[0]) / terrain.dx)
-        c1 = int((maxx - terrain.xy_of_lower_left[0]) / terrain.dx)
-        r0 = int((miny - terrain.xy_of_lower_left[1]) / terrain.dx)
-        r1 = int((maxy - terrain.xy_of_lower_left[1]) / terrain.dx)
-        toes.append(z[r0 : r1 + 1, c0 : c1 + 1].min())
-    level = zf + 0.6 * (np.median(toes) - zf)
+    labels, count = ndimage.label(free | sources)
+    mids = []
+    for k in range(1, count + 1):
+        comp = labels == k
+        src = comp & sources
+        if src.any() and z[comp].min() < z[src].min():
+            mids.append(0.5 * (z[src].min() + z[comp].min()))
+    level = float(np.median(mids))
     # cells where the contour at ``level`` passes (a cell wide), off the floor
     above = z >= level
     edge = above & ~np.roll(above, 1, 0) | above & ~np.roll(above, -1, 0)
     edge |= above & ~np.roll(above, 1, 1) | above & ~np.roll(above, -1, 1)
     # thickened so that no column slips through between diagonal cells
-    from scipy import ndimage
-
-    road = ndimage.binary_dilation(
-        edge, structure=ndimage.generate_binary_structure(2, 1)
-    )
+    cross = ndimage.generate_binary_structure(2, 1)
+    road = ndimage.binary_dilation(edge, structure=cross)
     road &= ~floor & above
+    road &= ~ndimage.binary_dilation(sources, structure=cross, iterations=2)
     road[[0, -1], :] = False
     road[:, [0, -1]] = False
     return road.astype(float)
@@ -123,8 +128,9 @@ def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
     folder = Path(folder)
     area = make_synthetic_area(shape, dx, seed=seed, n_failures=n_failures)
     terrain = area.terrain
-    rng = np.random.default_rng(seed)
-    area.covariates["road"] = _road_line(terrain, area.failures, rng)
+    free = truth_run(area, spacing=dx / 2)
+    sources = rasterize_polygons(area.failures, terrain.geo).reshape(terrain.shape) > 0
+    area.covariates["road"] = _road_line(area, free, sources)
     effect = CheckDam()
     truth = truth_run(area, effects=[effect], spacing=dx / 2)
     observed = degrade_mask(truth, seed=seed)

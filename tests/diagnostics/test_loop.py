@@ -6,7 +6,9 @@ For each case the area is made with :func:`landlab_dipm.synthetic.make_area`
 :func:`~landlab_dipm.diagnostics.compare`. The tests read ``truth.json`` to
 judge the result:
 
-- the true effect is ranked first, on the right covariate, and significant;
+- the true effect is ranked first among the candidates, on the right
+  covariate, with a gain on held-out failures (the issue's criterion);
+- it is significant, so the diagnosis names it as the verdict (stricter);
 - adding it recovers at least half of the gap between the calibrated
   baseline and the truth model's own score against the observed map;
 - a control area (nothing hidden) comes out "nothing found";
@@ -15,8 +17,9 @@ judge the result:
   the flows, ``areas.CheckDam``) yields a strong signal naming the road, and
   adding the user's own class makes the error fall (by half the gap).
 
-The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 60
-to 90 runs of a few seconds; the default suite runs two (``wet_a`` and the
+The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 75
+to 110 runs of 2 to 10 s (2 to 10 minutes on one core): not the seconds
+each a unit test takes. The default suite runs two (``wet_a`` and the
 control, on two xdist workers: one group per area), the rest are ``slow``
 (set ``DIPM_SLOW_TESTS=1``).
 """
@@ -80,6 +83,21 @@ CASES = {
         "water_uptake",
         "wetness",
     ),
+    "wet_c": (
+        {
+            "effects": [
+                "water_uptake:covariate=wetness,threshold=0.6,rate=0.2,reduction=0.6"
+            ],
+            # the other terrain: a branching valley floor between hills, with
+            # a river (the wet band along it)
+            "seed": 8,
+            "kind": "hills",
+            "river": True,
+            "covariate_options": WET_BAND,
+        },
+        "water_uptake",
+        "wetness",
+    ),
     "roughness_a": (
         {
             "effects": ["landcover_roughness:classes=2,factor=0.25"],
@@ -100,27 +118,45 @@ CASES = {
     ),
 }
 FAST = {"wet_a"}
+#: 20 failures. With 30 (measured once, the same seeds) the verdicts moved
+#: between cases rather than improving: entrainment_b and wet_b became
+#: significant, entrainment_a (+1.8) and wet_a (bed_entrainment first) did
+#: not stay so, and every run took 1.5 to 3 times as long.
 SHAPE = {"shape": (120, 120), "n_failures": 20}
 
 
 #: Known failures of the loop on these areas, measured with
-#: DIPM_SLOW_TESTS=1: the right candidate ranks first but is not significant
-#: (too few of the 20 failures gain on held-out folds). Strict: a case that
-#: starts passing fails the suite until it is taken off this list.
+#: DIPM_SLOW_TESTS=1, per test: ``{test: {case: reason}}``. Strict: a case
+#: that starts passing fails the suite until it is taken off this list.
 KNOWN_FAILING = {
-    "entrainment_b": "bed_entrainment on soil_depth ranks first (+1.1 "
-    "cross-validated) but is not significant (58 % of folds gain, p 0.18): "
-    "its local search keeps the screen's n of 0.06 (the truth has 0.1)",
-    "wet_b": "water_uptake on wetness ranks first (+2.4 cross-validated) but "
-    "is not significant (64 % of folds gain, p 0.14); water_uptake on the "
-    "decoy geology_index is second (+2.2, not significant either)",
+    "ranked": {
+        "wet_c": "bed_entrainment on soil_depth heads the candidates (+0.0 "
+        "cross-validated); water_uptake on wetness loses on held-out "
+        "failures (-0.3 after 16 runs): its threshold read from the errors "
+        "is 0.70 (the truth 0.6), the errors sitting at the distal ends of "
+        "the paths on the wettest ground",
+    },
+    "verdict": {
+        "entrainment_b": "bed_entrainment on soil_depth ranks first (+1.1 "
+        "cross-validated) but is not significant (58 % of folds gain, "
+        "p 0.18): its local search keeps the screen's n of 0.06 (the truth "
+        "has 0.1)",
+        "wet_b": "water_uptake on wetness ranks first (+2.4 cross-validated) "
+        "but is not significant (64 % of folds gain, p 0.14); water_uptake "
+        "on the decoy geology_index is second (+2.2, not significant either)",
+        "wet_c": "nothing found (see the ranked test)",
+    },
+    "gap": {
+        "wet_c": "the top candidate is bed_entrainment, not the true effect",
+    },
 }
 
 
-def _case(name):
+def _case(name, test):
     marks = [_group(name)] + ([] if name in FAST else [pytest.mark.slow])
-    if name in KNOWN_FAILING:
-        marks.append(pytest.mark.xfail(reason=KNOWN_FAILING[name], strict=True))
+    if name in KNOWN_FAILING[test]:
+        reason = KNOWN_FAILING[test][name]
+        marks.append(pytest.mark.xfail(reason=reason, strict=True))
     return pytest.param(name, marks=marks, id=name)
 
 
@@ -134,28 +170,47 @@ def built(loop):
     return get
 
 
-@pytest.mark.parametrize("name", [_case(n) for n in CASES])
+def _top(diag):
+    return [(c["label"], round(c["cv_gain"] or 0, 2)) for c in diag.candidates[:4]]
+
+
+@pytest.mark.parametrize("name", [_case(n, "ranked") for n in CASES])
 def test_true_effect_ranked_first_on_its_covariate(built, name):
+    """The issue's criterion: the true effect on the right covariate heads
+    the candidates, with a gain on held-out failures."""
     diag = built(name)
     _, effect, covariate = CASES[name]
     top = diag.candidates[0]
-    assert (top["effect"], top["covariates"]) == (effect, [covariate]), [
-        (c["label"], round(c["cv_gain"], 2)) for c in diag.candidates[:4]
-    ]
-    assert top["significant"]
-    assert diag.verdict["missing_effect"] == effect
-    assert diag.verdict["covariate"] == covariate
+    assert (top["effect"], top["covariates"]) == (effect, [covariate]), _top(diag)
+    assert top["cv_gain"] > 0, _top(diag)
     json.dumps(diag.as_dict(), allow_nan=False)
 
 
-@pytest.mark.parametrize("name", [_case(n) for n in CASES])
-def test_adding_it_recovers_half_the_gap(built, loop, name):
+@pytest.mark.parametrize("name", [_case(n, "verdict") for n in CASES])
+def test_the_verdict_names_it(built, name):
+    """Stricter than ranking first: significant (cross-validated gain over 2
+    points, 80 % of folds gaining, p < 0.05), so the diagnosis names it."""
     diag = built(name)
+    _, effect, covariate = CASES[name]
+    top = diag.candidates[0]
+    assert top["significant"], _top(diag)
+    assert diag.verdict["missing_effect"] == effect, diag.verdict
+    assert diag.verdict["covariate"] == covariate, diag.verdict
+
+
+@pytest.mark.parametrize("name", [_case(n, "gap") for n in CASES])
+def test_adding_it_recovers_half_the_gap(built, loop, name):
+    """The top candidate, when it is the true effect, added with the
+    parameters the diagnosis fitted, and both models calibrated alike."""
+    diag = built(name)
+    _, effect, _ = CASES[name]
+    top = diag.candidates[0]
+    assert top["effect"] == effect, _top(diag)
     truth = read_truth(loop.areas[name])["accuracy_truth_vs_observed"]
     base = diag.as_dict()["baseline"]["accuracy_index"]
     gap = truth - base
     assert gap > 2.0, f"test area too easy: baseline {base:.1f} vs truth {truth:.1f}"
-    comp = loop.comparison(name, [diag.verdict["spec"]])
+    comp = loop.comparison(name, [top["spec"]])
     d = comp.as_dict()
     # compare calibrates the baseline the same way: the same best
     assert d["baseline"]["accuracy_index"] == pytest.approx(base)
@@ -195,10 +250,13 @@ def test_decoy_is_never_the_verdict(built, loop, name):
 
 
 @pytest.mark.xfail(
-    reason="the road's signal is not strong: failures whose paths cross the "
-    "road run too far (path share rho +0.43, p 0.06), but a mis-set i_cr "
-    "gives the same correlation (null 0.62: the long runouts cross it); the "
-    "baseline calibrates to the grid's largest i_cr (12) to stop them early",
+    reason="no strong road signal: failures whose paths cross the road run "
+    "too far (path share rho +0.57, p 0.009 before Holm's adjustment over "
+    "every signal, 0.27 after), but runs one grid step from the calibrated "
+    "n and i_cr, scored against the calibrated run, give the same "
+    "correlation (null 0.60: the long runouts are the ones that cross the "
+    "road); no built-in helps on held-out failures, so 'nothing found' "
+    "(baseline 66.0 %, truth 74.3 %)",
     strict=True,
 )
 @_group("obstacle")
@@ -228,7 +286,7 @@ def test_an_effect_no_builtin_has_is_named_by_its_covariate(loop):
     assert d["extended"]["effects"][0].startswith("areas:CheckDam")
 
 
-@_group("wet_a")
+@_group(min(FAST))
 def test_reports_and_command_lines(built, loop, tmp_path):
     """diagnosis.json / comparison.json keys, the figures, and the two CLIs
     (their runs all come from the cache of the diagnosis above)."""
