@@ -18,7 +18,7 @@ judge the result:
   adding the user's own class makes the error fall (by half the gap).
 
 The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 75
-to 110 runs of 2 to 10 s (2 to 10 minutes on one core): not the seconds
+to 125 runs of 2 to 10 s (2 to 10 minutes on one core): not the seconds
 each a unit test takes. The default suite runs two (``wet_a`` and the
 control, on two xdist workers: one group per area), the rest are ``slow``
 (set ``DIPM_SLOW_TESTS=1``).
