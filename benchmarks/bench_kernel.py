@@ -136,6 +136,8 @@ def main(argv=None):
     if len(ns) >= 2:
         cost = {n: 1.0 / base[n]["particle_steps_per_s"] for n in ns}
         lo = min((n for n in ns if n >= 1e4), default=ns[0])
+        if lo == ns[-1]:  # one size at or above 1e4: against the smallest
+            lo = ns[0]
         print(
             f"cost per particle-step, {ns[-1]} vs {lo}: {cost[ns[-1]] / cost[lo]:.2f}x"
         )
