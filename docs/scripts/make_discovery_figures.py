@@ -36,8 +36,10 @@ def effect_source():
 
 
 def main(argv=None):
+    from landlab_dipm.cli import add_cluster_options, start_client
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--serial", action="store_true", help="no Dask cluster")
+    add_cluster_options(ap)
     ap.add_argument("--minutes", type=float, default=10.0, help="diagnosis budget")
     args = ap.parse_args(argv)
 
@@ -58,14 +60,7 @@ def main(argv=None):
 
     cache = ROOT / "outputs" / "horonai" / "cache" / "diagnostics"
     with ExitStack() as stack:
-        client = None
-        if not args.serial:
-            from distributed import Client
-
-            from landlab_dipm.study import local_cluster
-
-            cluster = stack.enter_context(local_cluster())
-            client = stack.enter_context(Client(cluster))
+        client = start_client(args, stack)
         runner = Runner(AREA, cache, client=client)
         diag = diagnose(AREA, runner, minutes=args.minutes, workers=n_workers(client))
         d = diag.as_dict()

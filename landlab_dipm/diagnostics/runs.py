@@ -346,9 +346,13 @@ class Runner:
         self.progress = bool(progress)
         self.ran = 0
         self.cached = 0
-        self.run_seconds = 0.0
         self.run_times = []
         self._memo = {}
+
+    @property
+    def run_seconds(self):
+        """Sum of the wall-clock time of the computed runs."""
+        return float(sum(self.run_times))
 
     @property
     def runs(self):
@@ -392,7 +396,6 @@ class Runner:
             )
             self._memo[key] = result
             self.ran += 1
-            self.run_seconds += float(result.get("run_time_s", 0.0))
             self.run_times.append(float(result.get("run_time_s", 0.0)))
         return [self._memo[key] for key, _, _ in prepared]
 
