@@ -29,10 +29,15 @@ new run is needed), and
 - ``significant``: ``cv_gain > min_gain`` (2 points), ``positive_folds >=
   0.8`` and ``p_value < 0.05`` (:data:`SIGNIFICANCE`).
 
-The class a candidate acts on (roughness, wet class) and the threshold of a
-continuous wet covariate are read from the baseline's errors on all failures,
-before the folds: a small optimism the thresholds above are meant to absorb
-(a decoy and a control area are in the tests).
+The class a candidate acts on (roughness, wet class) and the first threshold
+of a continuous wet covariate are read from the baseline's errors on all
+failures, before the folds: a small optimism the thresholds above are meant
+to absorb (a decoy and a control area are in the tests). The wet threshold
+read so is only where the search starts: the baseline's errors lie at the
+distal ends, on the wettest ground, above where the water is taken up, so the
+error contrast keeps rising into the covariate's upper tail. The local search
+moves the threshold by zone-quantile steps (:func:`wet_cuts`) like the
+strength, and the folds fit it with the other parameters.
 """
 
 import math
@@ -53,6 +58,7 @@ __all__ = [
     "make_folds",
     "cross_validate",
     "propose_candidates",
+    "wet_cuts",
     "wet_threshold",
 ]
 
@@ -103,6 +109,12 @@ class Candidate:
     fixed: dict
     why: str = ""
     levels: tuple = ()
+    #: Alternatives of one fixed setting, searched as a third axis by the
+    #: local search (the wet threshold of a continuous covariate, ascending):
+    #: each a dict overriding ``fixed``; ``variant`` is the one read from the
+    #: errors, where the screen runs.
+    variants: tuple = ({},)
+    variant: int = 0
 
     def __post_init__(self):
         if not self.levels:
@@ -118,14 +130,19 @@ class Candidate:
 
     @property
     def label(self):
+        """Name of the candidate, with the settings read from the errors."""
+        return self.label_of(self.fixed)
+
+    def label_of(self, settings):
+        """Name of the candidate with ``settings`` (a fitted threshold)."""
         extra = ""
-        if "classes" in self.fixed:
+        if "classes" in settings:
             way = "rougher" if self.lengthens < 0 else "smoother"
-            extra = f" class {self.fixed['classes'][0]} {way}"
-        elif self.fixed.get("wet_classes"):
-            extra = f" class {self.fixed['wet_classes'][0]}"
-        elif "threshold" in self.fixed:
-            extra = f" >= {self.fixed['threshold']:g}"
+            extra = f" class {settings['classes'][0]} {way}"
+        elif settings.get("wet_classes"):
+            extra = f" class {settings['wet_classes'][0]}"
+        elif "threshold" in settings:
+            extra = f" >= {settings['threshold']:g}"
         return f"{self.effect} x {self.covariate}{extra}"
 
     strength: str = ""
@@ -134,13 +151,22 @@ class Candidate:
     def strength_name(self):
         return self.strength or STRENGTHS[self.effect][0]
 
-    def spec(self, level):
-        """Effect spec at strength index ``level``."""
+    def settings(self, level, variant=None):
+        """Effect parameters at strength index ``level`` and variant index
+        ``variant`` (default: the one read from the errors)."""
+        v = self.variant if variant is None else variant
+        return {
+            **self.fixed,
+            **self.variants[v],
+            self.strength_name: self.levels[level],
+        }
+
+    def spec(self, level, variant=None):
+        """Effect spec at strength index ``level`` (and ``variant``)."""
         from ..effects.registry import BUILTIN_EFFECTS, effect_to_spec
 
         cls = BUILTIN_EFFECTS[self.effect]
-        params = {**self.fixed, self.strength_name: self.levels[level]}
-        return effect_to_spec(cls(**params))
+        return effect_to_spec(cls(**self.settings(level, variant)))
 
 
 @dataclass
@@ -353,6 +379,32 @@ def _class_shares(values, mask):
     return {int(a): float(b) / codes.size for a, b in zip(u, c, strict=True)}
 
 
+def wet_cuts(values, zone, quantiles=WET_QUANTILES, min_share=0.05):
+    """Thresholds a wet candidate may take: the zone quantiles ``quantiles``
+    of a continuous covariate that leave at least ``min_share`` of the zone
+    on each side, rounded to 4 significant digits, distinct and ascending.
+
+    Examples
+    --------
+    >>> v = np.linspace(0.0, 1.0, 101)
+    >>> [float(t) for t in wet_cuts(v, np.ones(101, bool), quantiles=(0.5, 0.9, 0.99))]
+    [0.5, 0.9]
+    """
+    v = np.asarray(values, float)
+    vz = v[zone & np.isfinite(v)]
+    return sorted({float(f"{t:.4g}") for t in _quantile_cuts(vz, quantiles, min_share)})
+
+
+def _quantile_cuts(vz, quantiles, min_share):
+    """The quantiles ``quantiles`` of ``vz`` with at least ``min_share`` of
+    the values on each side (unrounded, in the order of ``quantiles``)."""
+    for q in quantiles:
+        t = float(np.quantile(vz, q))
+        share = (vz >= t).mean()
+        if min_share <= share <= 1.0 - min_share:
+            yield t
+
+
 def wet_threshold(values, emap, quantiles=WET_QUANTILES, min_share=0.05):
     """Wet threshold of a continuous covariate, read from the baseline's errors.
 
@@ -387,12 +439,8 @@ def wet_threshold(values, emap, quantiles=WET_QUANTILES, min_share=0.05):
     ok = zone & np.isfinite(v)
     vz, cz = v[ok], code[ok]
     best, cut = 0.0, None
-    for q in quantiles:
-        t = float(np.quantile(vz, q))
+    for t in _quantile_cuts(vz, quantiles, min_share):
         above = vz >= t
-        share = above.mean()
-        if share < min_share or share > 1.0 - min_share:
-            continue
         contrast = cz[above].mean() - cz[~above].mean()
         if contrast > best + 1e-12:
             best, cut = contrast, t
@@ -449,7 +497,8 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
     - ``water_uptake`` x categorical: wet is the class of the smallest rho
       (strength: ``reduction``);
     - ``water_uptake`` x continuous: wet at or above :func:`wet_threshold`
-      (strength: ``reduction``);
+      (strength: ``reduction``), with the other thresholds of
+      :func:`wet_cuts` as its ``variants`` for the local search;
     - ``bed_entrainment`` x continuous (non-negative) that is a length
       (:data:`LENGTH_UNITS`) or declares no units: the covariate is the
       erodible depth (m), strength ``E``.
@@ -514,13 +563,18 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
                 continue
             cut = wet_threshold(values, emap)
             if cut > np.min(v):
+                cuts = [t for t in wet_cuts(values, zone) if t > np.min(v)]
+                if cut not in cuts:
+                    cuts = sorted({*cuts, cut})
                 out.append(
                     Candidate(
                         "water_uptake",
                         name,
                         {"covariate": name, "rate": WATER_RATE, "threshold": cut},
-                        why=f"wet at or above {cut:g} (the baseline runs too "
-                        "short above it)",
+                        why=f"wet at or above a threshold (the baseline runs "
+                        f"too short above {cut:g}; fitted from there)",
+                        variants=tuple({"threshold": t} for t in cuts),
+                        variant=cuts.index(cut),
                     )
                 )
             unit = units.get(name)

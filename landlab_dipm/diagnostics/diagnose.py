@@ -349,21 +349,25 @@ class Diagnosis:
 
 
 def _compass(runner, cand, start, budget, known=None, max_time=None):
-    """Local search over (strength, i_cr) indices from ``start`` (n fixed).
+    """Local search over (strength, i_cr[, variant]) indices from ``start``
+    (n fixed).
 
-    Each round polls the 8 neighbours of the best point in the (strength,
-    i_cr) plane, diagonals included: a stronger effect needs a higher i_cr
-    to keep the runout of the failures it does not touch, so the ridge of
-    good fits runs diagonally. It moves to the best of them if that is
+    Points are ``(strength, n, i_cr, variant)`` indices. Each round polls the
+    8 neighbours of the best point in the (strength, i_cr) plane, diagonals
+    included: a stronger effect needs a higher i_cr to keep the runout of the
+    failures it does not touch, so the ridge of good fits runs diagonally.
+    A candidate with variants of a setting (the wet threshold of a
+    continuous covariate, :attr:`~.candidates.Candidate.variants`) is also
+    polled one variant either side. It moves to the best of them if that is
     better and stops when none is or ``budget`` runs are spent. ``known``
     points (already run) are not run again nor counted. Returns ``{index:
     result}`` of every point it ran or knew.
     """
-    shape = (len(cand.levels), len(N_VALUES), len(ICR_VALUES))
+    shape = (len(cand.levels), len(N_VALUES), len(ICR_VALUES), len(cand.variants))
 
     def job(idx):
-        s, i, j = idx
-        return _job(i, j, (cand.spec(s),), max_time)
+        s, i, j, t = idx
+        return _job(i, j, (cand.spec(s, t),), max_time)
 
     seen = dict(known or {})
     spent = 0
@@ -379,15 +383,16 @@ def _compass(runner, cand, start, budget, known=None, max_time=None):
     run([start])
     best = start
     while spent < budget:
-        s0, i0, j0 = best
+        s0, i0, j0, t0 = best
         polls = [
-            (s0 + ds, i0, j0 + dj)
+            (s0 + ds, i0, j0 + dj, t0)
             for ds in (-1, 0, 1)
             for dj in (-1, 0, 1)
             if (ds or dj) and 0 <= s0 + ds < shape[0] and 0 <= j0 + dj < shape[2]
         ]
+        polls += [(s0, i0, j0, t0 + dt) for dt in (-1, 1) if 0 <= t0 + dt < shape[3]]
         # the axis moves first, so that a cut budget keeps them
-        polls.sort(key=lambda q: abs(q[0] - s0) + abs(q[2] - j0))
+        polls.sort(key=lambda q: abs(q[0] - s0) + abs(q[2] - j0) + abs(q[3] - t0))
         polls = [p for p in polls if p not in seen]
         if not polls:
             break
@@ -587,9 +592,9 @@ def diagnose(
         for di, dj in offsets:
             i = min(max(i0 + di * c.lengthens, 0), n_i - 1)
             j = min(max(j0 + dj * c.lengthens, 0), n_j - 1)
-            jobs.append((c, (SCREEN, i, j)))
+            jobs.append((c, (SCREEN, i, j, c.variant)))
     jobs = list({(c.label, idx): (c, idx) for c, idx in jobs}.values())
-    results = runner.run([_job(i, j, (c.spec(s),), cap) for c, (s, i, j) in jobs])
+    results = runner.run([_job(i, j, (c.spec(s, t),), cap) for c, (s, i, j, t) in jobs])
     for (c, idx), res in zip(jobs, results, strict=True):
         screened.setdefault(c.label, {})[idx] = _mark_runaway(res, cap)
     order = sorted(
@@ -643,7 +648,7 @@ def diagnose(
     for c in cands:
         fam = Family(c.label, list(baseline.points), list(baseline.results))
         runaways = 0
-        for (s, i, j), res in sorted(screened[c.label].items()):
+        for (s, i, j, t), res in sorted(screened[c.label].items()):
             if res.get("runaway"):
                 runaways += 1
                 continue
@@ -651,8 +656,8 @@ def diagnose(
                 {
                     "manning_n": N_VALUES[i],
                     "critical_angle_deg": ICR_VALUES[j],
-                    "effects": [c.spec(s)],
-                    c.strength_name: c.levels[s],
+                    "effects": [c.spec(s, t)],
+                    "settings": c.settings(s, t),
                 },
                 res,
             )
@@ -664,7 +669,7 @@ def diagnose(
                     "manning_n": best_pt["manning_n"],
                     "critical_angle_deg": best_pt["critical_angle_deg"],
                     "effects": [c.spec(SCREEN)],
-                    c.strength_name: c.levels[SCREEN],
+                    "settings": c.settings(SCREEN),
                 },
                 {**base_res, "accuracy_index": None, "partition": []},
             )
@@ -675,13 +680,12 @@ def diagnose(
         rec = {
             "effect": c.effect,
             "covariates": [c.covariate],
-            "label": c.label,
+            "label": c.label_of(own["settings"]),
             "spec": own["effects"][0],
             "parameters": {
                 "manning_n": own["manning_n"],
                 "critical_angle_deg": own["critical_angle_deg"],
-                **{key: val for key, val in c.fixed.items() if key != "covariate"},
-                c.strength_name: own[c.strength_name],
+                **{k: v for k, v in own["settings"].items() if k != "covariate"},
             },
             "accuracy_index": fam.results[k]["accuracy_index"],
             "in_sample_gain": (
