@@ -18,8 +18,10 @@ Runner`, so cached and on Dask when it has a client):
    :data:`~.candidates.SCREEN_OFFSETS`); the most
    promising (those that beat the baseline in the screen, and the best
    :data:`MIN_REFINE` screened in any case; at most ``refine``, as the time
-   budget allows) get a local search over (strength, i_cr) by single steps,
-   diagonals included.
+   budget allows) get a local search by single steps (:func:`_compass`):
+   over (strength, i_cr), diagonals included, and one step of the wet
+   threshold (a continuous covariate's) either side; ``n`` stays at the
+   screen point's.
 5. **Cross-validation over failures** of every candidate against the
    baseline, and the verdict.
 """
@@ -349,22 +351,19 @@ class Diagnosis:
 
 
 def _compass(runner, cand, start, budget, known=None, max_time=None):
-    """Local search over (strength, n, i_cr[, variant]) indices from ``start``.
+    """Local search over (strength, i_cr[, variant]) indices from ``start``
+    (n fixed).
 
     Points are ``(strength, n, i_cr, variant)`` indices. Each round polls the
     8 neighbours of the best point in the (strength, i_cr) plane, diagonals
     included: a stronger effect needs a higher i_cr to keep the runout of the
     failures it does not touch, so the ridge of good fits runs diagonally.
-    It also polls one step of ``n`` either side (the baseline a candidate
-    starts from has bent ``n`` towards what the missing effect does: an
-    entrainment-free baseline calibrates to a low ``n``), and, for a
-    candidate with variants of a setting (the wet threshold of a continuous
-    covariate, :attr:`~.candidates.Candidate.variants`), one variant either
-    side. The axis moves come first, so that a cut budget keeps them. It
-    moves to the best point if that is better and stops when none is or
-    ``budget`` runs are spent. ``known`` points (already run) are not run
-    again nor counted. Returns ``{index: result}`` of every point it ran or
-    knew.
+    A candidate with variants of a setting (the wet threshold of a
+    continuous covariate, :attr:`~.candidates.Candidate.variants`) is also
+    polled one variant either side. It moves to the best of them if that is
+    better and stops when none is or ``budget`` runs are spent. ``known``
+    points (already run) are not run again nor counted. Returns ``{index:
+    result}`` of every point it ran or knew.
     """
     shape = (len(cand.levels), len(N_VALUES), len(ICR_VALUES), len(cand.variants))
 
@@ -394,13 +393,8 @@ def _compass(runner, cand, start, budget, known=None, max_time=None):
             if (ds or dj) and 0 <= s0 + ds < shape[0] and 0 <= j0 + dj < shape[2]
         ]
         polls += [(s0, i0, j0, t0 + dt) for dt in (-1, 1) if 0 <= t0 + dt < shape[3]]
-        polls += [(s0, i0 + di, j0, t0) for di in (-1, 1) if 0 <= i0 + di < shape[1]]
         # the axis moves first, so that a cut budget keeps them
-        polls.sort(
-            key=lambda q: (
-                abs(q[0] - s0) + abs(q[1] - i0) + abs(q[2] - j0) + abs(q[3] - t0)
-            )
-        )
+        polls.sort(key=lambda q: abs(q[0] - s0) + abs(q[2] - j0) + abs(q[3] - t0))
         polls = [p for p in polls if p not in seen]
         if not polls:
             break

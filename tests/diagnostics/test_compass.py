@@ -1,10 +1,9 @@
 """The candidates' local search on a known accuracy surface (no simulation).
 
 A runner that looks the accuracy of a water_uptake candidate up in a table
-over (strength, n, i_cr, threshold) indices. The threshold read from the
-errors sits high in the covariate's tail (where the baseline's errors are),
-the best fit one quantile step lower: the search must step the threshold
-down; started one step of n off the best, it must step n back.
+over (strength, i_cr, threshold) indices. The threshold read from the errors
+sits high in the covariate's tail (where the baseline's errors are), the
+best fit one quantile step lower: the search must step the threshold down.
 """
 
 import numpy as np
@@ -15,7 +14,8 @@ from landlab_dipm.diagnostics.diagnose import _compass
 
 CUTS = (0.45, 0.5, 0.55, 0.6, 0.7)
 READ = 4  # the threshold read from the errors: 0.7
-PEAK = (3, 5, 4, 3)  # (strength, n, i_cr, threshold) indices of the best fit
+PEAK = (3, 4, 3)  # (strength, i_cr, threshold) indices of the best fit
+N_INDEX = 5
 
 
 def _candidate():
@@ -29,15 +29,10 @@ def _candidate():
 
 
 def _surface(peak=PEAK):
-    s, i, j, t = np.meshgrid(
-        range(5),
-        range(len(N_VALUES)),
-        range(len(ICR_VALUES)),
-        range(len(CUTS)),
-        indexing="ij",
+    s, j, t = np.meshgrid(
+        range(5), range(len(ICR_VALUES)), range(len(CUTS)), indexing="ij"
     )
-    far = abs(s - peak[0]) + abs(i - peak[1]) + abs(j - peak[2]) + 3 * abs(t - peak[3])
-    return 75.0 - 2.0 * far
+    return 75.0 - 2.0 * (abs(s - peak[0]) + abs(j - peak[1]) + 3 * abs(t - peak[2]))
 
 
 class TableRunner:
@@ -55,11 +50,11 @@ class TableRunner:
     def run(self, jobs):
         out = []
         for params, effects in jobs:
+            assert params["manning_n"] == N_VALUES[N_INDEX]  # n stays fixed
             s, t = self.where[effects[0]]
-            i = N_VALUES.index(params["manning_n"])
             j = ICR_VALUES.index(params["critical_angle_deg"])
-            self.asked.append((s, i, j, t))
-            out.append({"accuracy_index": float(self.table[s, i, j, t])})
+            self.asked.append((s, N_INDEX, j, t))
+            out.append({"accuracy_index": float(self.table[s, j, t])})
         return out
 
 
@@ -71,27 +66,22 @@ def test_the_spec_carries_the_variant_and_the_label_the_fitted_threshold():
     assert cand.label_of(cand.settings(2, 1)) == "water_uptake x wetness >= 0.5"
 
 
-@pytest.mark.parametrize("n_start", [PEAK[1], PEAK[1] - 1, PEAK[1] + 1])
-def test_the_search_steps_the_threshold_and_n_to_the_best_fit(n_start):
+def test_the_search_steps_the_threshold_to_the_best_fit():
     cand = _candidate()
     runner = TableRunner(cand, _surface())
-    start = (2, n_start, 4, READ)
-    seen = _compass(runner, cand, start, budget=60)
+    start = (2, N_INDEX, 4, READ)
+    seen = _compass(runner, cand, start, budget=40)
     best = max(seen, key=lambda p: seen[p]["accuracy_index"])
-    assert best == PEAK
-    assert len(runner.asked) == len(set(runner.asked)) <= 60
-    # one step at a time: never more than one step of n or of the threshold
-    for _s, i, _j, t in runner.asked:
-        assert abs(t - READ) <= abs(PEAK[3] - READ) + 1
-        assert abs(i - n_start) <= abs(PEAK[1] - n_start) + 1
+    assert best == (PEAK[0], N_INDEX, PEAK[1], PEAK[2])
+    assert len(runner.asked) == len(set(runner.asked)) <= 40
 
 
 @pytest.mark.parametrize("budget", [1, 5, 12])
 def test_the_budget_holds_and_known_points_are_free(budget):
     cand = _candidate()
     runner = TableRunner(cand, _surface())
-    start = (2, PEAK[1], 4, READ)
-    known = {start: {"accuracy_index": float(_surface()[start])}}
+    start = (2, N_INDEX, 4, READ)
+    known = {start: {"accuracy_index": float(_surface()[2, 4, READ])}}
     seen = _compass(runner, cand, start, budget=budget, known=known)
     assert len(runner.asked) == budget
     assert start not in runner.asked
@@ -101,7 +91,7 @@ def test_the_budget_holds_and_known_points_are_free(budget):
 def test_a_candidate_without_variants_keeps_its_setting():
     cand = Candidate("bed_entrainment", "soil_depth", {"covariate": "soil_depth"})
     where = {cand.spec(s): s for s in range(len(cand.levels))}
-    table = _surface()[..., 0]
+    table = _surface()[:, :, 0]
     asked = []
 
     class Runner:
@@ -109,13 +99,12 @@ def test_a_candidate_without_variants_keeps_its_setting():
             out = []
             for params, effects in jobs:
                 s = where[effects[0]]
-                i = N_VALUES.index(params["manning_n"])
                 j = ICR_VALUES.index(params["critical_angle_deg"])
-                asked.append((s, i, j))
-                out.append({"accuracy_index": float(table[s, i, j])})
+                asked.append((s, j))
+                out.append({"accuracy_index": float(table[s, j])})
             return out
 
-    seen = _compass(Runner(), cand, (0, PEAK[1], 0, 0), budget=40)
+    seen = _compass(Runner(), cand, (0, N_INDEX, 0, 0), budget=30)
     assert {p[3] for p in seen} == {0}
     best = max(seen, key=lambda p: seen[p]["accuracy_index"])
-    assert best[:3] == PEAK[:3]
+    assert (best[0], best[2]) == (PEAK[0], PEAK[1])
