@@ -93,7 +93,20 @@ def main(argv=None):
         "baseline": d["baseline"],
         "verdict": verdict,
         "candidates": [
-            {k: cand.get(k) for k in ("label", "cv_gain", "significant", "spec")}
+            {
+                k: cand.get(k)
+                for k in (
+                    "label",
+                    "parameters",
+                    "accuracy_index",
+                    "cv_gain",
+                    "positive_folds",
+                    "p_value",
+                    "significant",
+                    "runs",
+                    "spec",
+                )
+            }
             for cand in d["candidates"]
         ],
         "signals": [
@@ -101,6 +114,9 @@ def main(argv=None):
             for s in d["covariate_signals"][:8]
         ],
         "runs": d["runs"],
+        "runs_computed": d["runs_computed"],
+        "runs_from_cache": d["runs_from_cache"],
+        "notes": d["notes"],
         "minutes": d["seconds"] / 60,
         "compare_spec": spec,
         "compare": {

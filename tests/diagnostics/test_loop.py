@@ -17,11 +17,11 @@ judge the result:
   the flows, ``areas.CheckDam``) yields a strong signal naming the road, and
   adding the user's own class makes the error fall (by half the gap).
 
-The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 75
-to 125 runs of 2 to 10 s (2 to 10 minutes on one core): not the seconds
-each a unit test takes. The default suite runs two (``wet_a`` and the
-control, on two xdist workers: one group per area), the rest are ``slow``
-(set ``DIPM_SLOW_TESTS=1``).
+The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 80
+to 140 runs of 2 to 10 s (4 to 12 minutes on one core with its comparison):
+not the seconds each a unit test takes. The default suite runs two (``wet_b``, where the
+whole loop works, and the control, on two xdist workers: one group per
+area), the rest are ``slow`` (set ``DIPM_SLOW_TESTS=1``).
 """
 
 import json
@@ -117,7 +117,7 @@ CASES = {
         "landcover",
     ),
 }
-FAST = {"wet_a"}
+FAST = {"wet_b"}
 #: 20 failures. With 30 (measured once, the same seeds) the verdicts moved
 #: between cases rather than improving: entrainment_b and wet_b became
 #: significant, entrainment_a (+1.8) and wet_a (bed_entrainment first) did
@@ -130,24 +130,25 @@ SHAPE = {"shape": (120, 120), "n_failures": 20}
 #: that starts passing fails the suite until it is taken off this list.
 KNOWN_FAILING = {
     "ranked": {
-        "wet_c": "bed_entrainment on soil_depth heads the candidates (+0.0 "
-        "cross-validated); water_uptake on wetness loses on held-out "
-        "failures (-0.3 after 16 runs): its threshold read from the errors "
-        "is 0.70 (the truth 0.6), the errors sitting at the distal ends of "
-        "the paths on the wettest ground",
+        "wet_a": "bed_entrainment on soil_depth heads the candidates (+2.3 "
+        "cross-validated, 74 % of folds gain, p 0.09); water_uptake on "
+        "wetness, threshold fitted at 0.59, is second (+2.0, 78 %, p 0.13): "
+        "neither significant; its local search keeps the screen's n of 0.15 "
+        "(the truth has 0.1), and soil depth and wetness go together on this "
+        "terrain (Spearman 0.41 over the cells)",
     },
     "verdict": {
         "entrainment_b": "bed_entrainment on soil_depth ranks first (+1.1 "
         "cross-validated) but is not significant (58 % of folds gain, "
         "p 0.18): its local search keeps the screen's n of 0.06 (the truth "
         "has 0.1)",
-        "wet_b": "water_uptake on wetness ranks first (+2.4 cross-validated) "
-        "but is not significant (64 % of folds gain, p 0.14); water_uptake "
-        "on the decoy geology_index is second (+2.2, not significant either)",
-        "wet_c": "nothing found (see the ranked test)",
+        "wet_a": "nothing significant (see the ranked test)",
+        "wet_c": "water_uptake on wetness ranks first (+1.8 cross-validated, "
+        "threshold fitted at 0.60) but is not significant (74 % of folds "
+        "gain, p 0.07)",
     },
     "gap": {
-        "wet_c": "the top candidate is bed_entrainment, not the true effect",
+        "wet_a": "the top candidate is bed_entrainment, not the true effect",
     },
 }
 
