@@ -131,7 +131,7 @@ class Candidate:
     @property
     def label(self):
         """Name of the candidate, with the settings read from the errors."""
-        return self.label_of(self.fixed)
+        return self.label_of({**self.fixed, **self.variants[self.variant]})
 
     def label_of(self, settings):
         """Name of the candidate with ``settings`` (a fitted threshold)."""
@@ -570,7 +570,7 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
                     Candidate(
                         "water_uptake",
                         name,
-                        {"covariate": name, "rate": WATER_RATE, "threshold": cut},
+                        {"covariate": name, "rate": WATER_RATE},
                         why=f"wet at or above a threshold (the baseline runs "
                         f"too short above {cut:g}; fitted from there)",
                         variants=tuple({"threshold": t} for t in cuts),

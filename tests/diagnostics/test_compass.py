@@ -22,7 +22,7 @@ def _candidate():
     return Candidate(
         "water_uptake",
         "wetness",
-        {"covariate": "wetness", "rate": 0.2, "threshold": CUTS[READ]},
+        {"covariate": "wetness", "rate": 0.2},
         variants=tuple({"threshold": t} for t in CUTS),
         variant=READ,
     )
