@@ -3,11 +3,14 @@
 :func:`hidden_effect_area` is :func:`landlab_dipm.synthetic.make_area` at a
 small shape (the particle spacing set to the model's default, half a cell, so
 that the truth run and the diagnosis use the same resolution).
-:func:`obstacle_area` makes an area whose hidden physics is none of the
-built-ins: a road embankment (a covariate ``road``, 1 on the road, 0 off it)
-that stops the columns reaching it, like the road fills that acted as check
-dams at Mt. St. Helens in 2021; :class:`CheckDam` is that effect, written the
-way a user writes one.
+:func:`custom_area` makes areas whose hidden physics is none of the
+built-ins (:data:`CUSTOM`). The ``obstacle`` kind: a road embankment (a
+covariate ``road``, 1 on the road, 0 off it) that stops the columns reaching
+it, like the road fills that acted as check dams at Mt. St. Helens in 2021;
+:class:`CheckDam` is that effect, written the way a user writes one. The
+``stand`` kind hides another user's rule, on a continuous covariate: dense
+stands of trees (``stem_density``) raise the critical angle
+(:class:`StandResistance`).
 """
 
 import json
@@ -49,6 +52,47 @@ class CheckDam(Effect):
         on = at_particles(self._on_road, particles.node, False)
         dam = math.tan(math.radians(self.params["dam_angle"]))
         particles.tan_icr[:] = np.where(on, dam, particles.tan_icr_free)
+
+
+class StandResistance(Effect):
+    r"""Dense stands of trees hold the flow back: ``tan(i_cr)`` rises there.
+
+    A user-written effect (``module:Class``) on a continuous covariate
+    ``stem_density`` (0-1):
+
+    .. math::
+        \tan i_{cr} = \tan i_{cr,0}
+        + k \, \max\!\left(0, \frac{d - d_c}{1 - d_c}\right)
+
+    with ``resistance`` ``k`` and ``cut`` ``d_c``; below the cut the column
+    keeps its own ``tan(i_cr)``. None of the built-ins raises ``i_cr`` with a
+    continuous covariate (``water_uptake`` lowers it). The defaults are a
+    user's guess from the diagnosis (the model runs too far where the stands
+    are dense), not the truth run's values (:data:`CUSTOM`).
+    """
+
+    name = "stand_resistance"
+    param_bounds = {"resistance": (0.0, 2.0), "cut": (0.0, 0.99)}
+
+    @classmethod
+    def default_params(cls):
+        return {"covariate": "stem_density", "resistance": 0.15, "cut": 0.6}
+
+    def __init__(self, **params):
+        super().__init__(**params)
+        self.requires = (covariate_field(self.params["covariate"]),)
+        for key in ("resistance", "cut"):
+            self.params[key] = float(self.params[key])
+
+    def setup(self, grid, particles):
+        particles.add_array("tan_icr_own")[:] = particles.tan_icr
+        d = np.nan_to_num(np.asarray(grid.at_node[self.requires[0]], float))
+        cut = self.params["cut"]
+        self._extra = self.params["resistance"] * np.clip((d - cut) / (1 - cut), 0, 1)
+
+    def update(self, grid, particles, dt):
+        extra = at_particles(self._extra, particles.node, 0.0)
+        particles.tan_icr[:] = particles.tan_icr_own + extra
 
 
 def hidden_effect_area(folder, *, effects, seed, shape=(64, 64), n_failures=10, **kw):
@@ -107,11 +151,52 @@ def _road_line(area, free, sources):
     return road.astype(float)
 
 
-def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
-    """A synthetic area whose hidden effect is a road that stops the flows.
+def _stem_density(area, free, sources, seed):
+    """Stem density (0-1, uniform over the area): a smooth random field of
+    correlation length 120 m, drawn from its own random stream, so that it
+    is tied to no other layer (neither land cover nor the decoy)."""
+    from scipy import stats
 
-    The covariates are the usual synthetic ones plus ``road``; the truth run
-    has :class:`CheckDam`, none of the built-ins.
+    from landlab_dipm.synthetic import smooth_random_field
+
+    rng = np.random.default_rng([seed, 77])
+    field = smooth_random_field(area.terrain.shape, area.terrain.dx, 120.0, rng)
+    return stats.norm.cdf(field)
+
+
+#: Areas whose hidden effect is a user's own class: per kind, the extra
+#: covariate ``(name, kind, units, make)``, the truth's effect class and its
+#: parameters in the truth run.
+#:
+#: - ``"obstacle"``: a road (categorical) that stops the flows,
+#:   :class:`CheckDam`;
+#: - ``"stand"``: ``stem_density`` (continuous, 0-1) whose dense stands raise
+#:   ``tan(i_cr)`` by up to 0.2 (:class:`StandResistance`, resistance 0.2
+#:   above a density of 0.5), a rule none of the built-ins has
+#:   (``water_uptake`` only lowers ``i_cr``).
+CUSTOM = {
+    "obstacle": (
+        ("road", "categorical", None, lambda a, f, s, _: _road_line(a, f, s)),
+        CheckDam,
+        {},
+    ),
+    "stand": (
+        ("stem_density", "continuous", "1", _stem_density),
+        StandResistance,
+        {"resistance": 0.2, "cut": 0.5},
+    ),
+}
+
+
+def custom_area(folder, *, custom, seed, shape=(64, 64), n_failures=10, dx=10.0):
+    """A synthetic area with one extra covariate and a user's effect hidden.
+
+    ``custom`` is a key of :data:`CUSTOM`: its layer ``(name, kind, units,
+    make)``, where ``make(area, free, sources, seed)`` returns the covariate
+    at node from the synthetic area, the affected mask of a truth run
+    without the effect (``free``), the failure cells and the area's seed;
+    the truth run has its effect. The observed map is degraded from the
+    truth run as in :func:`landlab_dipm.synthetic.make_area`.
     """
     from landlab_dipm.io.vectors import rasterize_polygons
     from landlab_dipm.io.writers import OutputFolder, write_geopackage, write_geotiff
@@ -125,13 +210,16 @@ def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
         truth_run,
     )
 
+    layer, effect_class, truth_params = CUSTOM[custom]
+    layer_name, layer_kind, layer_units, make_layer = layer
+    effect = effect_class(**truth_params)
     folder = Path(folder)
     area = make_synthetic_area(shape, dx, seed=seed, n_failures=n_failures)
     terrain = area.terrain
     free = truth_run(area, spacing=dx / 2)
     sources = rasterize_polygons(area.failures, terrain.geo).reshape(terrain.shape) > 0
-    area.covariates["road"] = _road_line(area, free, sources)
-    effect = CheckDam()
+    values = make_layer(area, free, sources, seed)
+    area.covariates[layer_name] = np.asarray(values, float)
     truth = truth_run(area, effects=[effect], spacing=dx / 2)
     observed = degrade_mask(truth, seed=seed)
     polys = mask_to_polygons(observed, terrain)
@@ -142,7 +230,10 @@ def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
         {"id": list(range(len(polys)))}, geometry=polys, crs=terrain.crs
     )
     obs_cells = rasterize_polygons(obs, terrain.geo) > 0
-    kinds = {**COVARIATE_KINDS, "road": "categorical"}
+    kinds = {**COVARIATE_KINDS, layer_name: layer_kind}
+    units = dict(COVARIATE_UNITS)
+    if layer_units is not None:
+        units[layer_name] = layer_units
     with OutputFolder(folder) as work:
         work = Path(work)
         geo = terrain.geo
@@ -169,8 +260,8 @@ def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
         ]
         for name in area.covariates:
             lines += [f"[covariates.{name}]", f'kind = "{kinds[name]}"']
-            if name in COVARIATE_UNITS:
-                lines.append(f'units = "{COVARIATE_UNITS[name]}"')
+            if name in units:
+                lines.append(f'units = "{units[name]}"')
         lines += ["[failures]", 'depth_attribute = "depth_m"']
         (work / "area.toml").write_text("\n".join(lines) + "\n")
         from landlab_dipm.effects.registry import effect_to_spec
@@ -185,7 +276,10 @@ def obstacle_area(folder, *, seed, shape=(64, 64), n_failures=10, dx=10.0):
             "accuracy_truth_vs_observed": confusion(
                 truth.ravel(), obs_cells.ravel()
             ).accuracy_index,
-            "road_cells": int(area.covariates["road"].sum()),
+            "accuracy_free_vs_observed": confusion(
+                free.ravel(), obs_cells.ravel()
+            ).accuracy_index,
+            f"{layer_name}_cells": int(np.sum(area.covariates[layer_name] > 0.5)),
         }
         (work / "truth.json").write_text(json.dumps(record, indent=2))
     return folder

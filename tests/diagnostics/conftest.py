@@ -15,7 +15,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from areas import hidden_effect_area, obstacle_area  # noqa: E402
+from areas import custom_area, hidden_effect_area  # noqa: E402
 
 #: Budgets of the test diagnoses (smaller than the CLI's, same method).
 QUICK = {"baseline_budget": 16, "refine_budget": 16, "repeats": 10}
@@ -43,8 +43,8 @@ class Loop:
     def area(self, name, **spec):
         if name not in self.areas:
             folder = self.root / name
-            if spec.pop("obstacle", False):
-                self.areas[name] = obstacle_area(folder, **spec)
+            if "custom" in spec:
+                self.areas[name] = custom_area(folder, **spec)
             else:
                 self.areas[name] = hidden_effect_area(folder, **spec)
         return self.areas[name]

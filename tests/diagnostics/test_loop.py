@@ -13,9 +13,11 @@ judge the result:
   baseline and the truth model's own score against the observed map;
 - a control area (nothing hidden) comes out "nothing found";
 - the decoy covariate (``geology_index``) is never the verdict;
-- an area whose hidden effect is none of the built-ins (a road that stops
-  the flows, ``areas.CheckDam``) yields a strong signal naming the road, and
-  adding the user's own class makes the error fall (by half the gap).
+- an area whose hidden effect is none of the built-ins yields a strong
+  signal naming its covariate, and adding the user's own class makes the
+  error fall (by half the gap): dense stands of trees that raise ``i_cr``
+  (``areas.StandResistance`` on ``stem_density``, passes), and a road that
+  stops the flows (``areas.CheckDam``, a known failure: no strong signal).
 
 The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 80
 to 140 runs of 2 to 10 s (4 to 12 minutes on one core with its comparison):
@@ -250,41 +252,62 @@ def test_decoy_is_never_the_verdict(built, loop, name):
     assert not (top and top["significant"] and DECOY in top["covariates"]), top
 
 
-@pytest.mark.xfail(
-    reason="no strong road signal: failures whose paths cross the road run "
-    "too far (path share rho +0.57, p 0.009 before Holm's adjustment over "
-    "every signal, 0.27 after), but runs one grid step from the calibrated "
-    "n and i_cr, scored against the calibrated run, give the same "
-    "correlation (null 0.60: the long runouts are the ones that cross the "
-    "road); no built-in helps on held-out failures, so 'nothing found' "
-    "(baseline 66.0 %, truth 74.3 %)",
-    strict=True,
-)
-@_group("obstacle")
-@pytest.mark.slow
-def test_an_effect_no_builtin_has_is_named_by_its_covariate(loop):
-    from areas import CheckDam
+#: Areas whose hidden effect is a user's own class (``areas.CUSTOM``): the
+#: covariate the diagnosis must name, the user's class (at its own default
+#: parameters) and the verdicts that count (a built-in may stand in for it).
+USERS_CASES = {
+    "stand": ("stem_density", "StandResistance", (None,)),
+    "obstacle": ("road", "CheckDam", (None, "landcover_roughness", "water_uptake")),
+}
 
-    loop.area("obstacle", obstacle=True, seed=8, **SHAPE)
-    diag = loop.diagnosis("obstacle")
+
+def _users_case(name):
+    marks = [_group(name), pytest.mark.slow]
+    if name == "obstacle":
+        marks.append(
+            pytest.mark.xfail(
+                reason="no strong road signal: failures whose paths cross the road run "
+                "too far (path share rho +0.57, p 0.009 before Holm's adjustment over "
+                "every signal, 0.27 after), but runs one grid step from the calibrated "
+                "n and i_cr, scored against the calibrated run, give the same "
+                "correlation (null 0.60: the long runouts are the ones that cross the "
+                "road); no built-in helps on held-out failures, so 'nothing found' "
+                "(baseline 66.0 %, truth 74.3 %)",
+                strict=True,
+            )
+        )
+    return pytest.param(name, marks=marks, id=name)
+
+
+@pytest.mark.parametrize("name", [_users_case(n) for n in USERS_CASES])
+def test_an_effect_no_builtin_has_is_named_by_its_covariate(loop, name):
+    """The diagnosis names the covariate by a strong signal, and the user's
+    class, written from it and added at its own parameters, closes at least
+    half the gap."""
+    import areas
+
+    covariate, class_name, verdicts = USERS_CASES[name]
+    loop.area(name, custom=name, seed=8, **SHAPE)
+    diag = loop.diagnosis(name)
     strong = [s for s in diag.signals if s["strong"]]
-    assert any(s["covariate"] == "road" for s in strong), [
+    assert any(s["covariate"] == covariate for s in strong), [
         (s["covariate"], s["statistic"], round(s["effect_size"], 2))
         for s in diag.signals[:6]
     ]
-    assert diag.verdict["covariate"] == "road", diag.verdict
-    assert diag.verdict["missing_effect"] in (
-        None,
-        "landcover_roughness",
-        "water_uptake",
-    )
+    assert diag.verdict["covariate"] == covariate, diag.verdict
+    assert diag.verdict["missing_effect"] in verdicts, diag.verdict
     # the user writes the effect and adds it: the error falls
-    comp = loop.comparison("obstacle", [CheckDam()])
+    user = getattr(areas, class_name)()
+    truth_params = areas.CUSTOM[name][2]
+    if truth_params:  # the user guessed, the truth's values are not known
+        assert user.params != {**user.params, **truth_params}
+    comp = loop.comparison(name, [user])
     d = comp.as_dict()
-    truth = read_truth(loop.areas["obstacle"])["accuracy_truth_vs_observed"]
+    truth = read_truth(loop.areas[name])["accuracy_truth_vs_observed"]
     base = d["baseline"]["accuracy_index"]
-    assert d["extended"]["accuracy_index"] - base >= 0.5 * (truth - base)
-    assert d["extended"]["effects"][0].startswith("areas:CheckDam")
+    extended = d["extended"]["accuracy_index"]
+    assert extended - base >= 0.5 * (truth - base), (base, extended, truth)
+    assert d["extended"]["effects"][0].startswith(f"areas:{class_name}")
 
 
 @_group(min(FAST))
