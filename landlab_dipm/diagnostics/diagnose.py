@@ -21,7 +21,9 @@ Runner`, so cached and on Dask when it has a client):
    budget allows) get a local search by single steps (:func:`_compass`):
    over (strength, i_cr), diagonals included, and one step of the wet
    threshold (a continuous covariate's) either side; ``n`` stays at the
-   screen point's.
+   screen point's. Under a time budget (``minutes``) the screen is cut to
+   its farthest points so that the local searches keep their runs
+   (:func:`screen_offsets`).
 5. **Cross-validation over failures** of every candidate against the
    baseline, and the verdict.
 """
@@ -431,6 +433,40 @@ def _mark_runaway(result, cap):
     return result
 
 
+#: Cost of a candidate run in baseline runs, for the time budget's screen:
+#: effects that lengthen the runouts run longer than the baseline runs the
+#: clock has measured so far. On horonai (8.5 min) a screen at three points
+#: sized at the baseline's run time left 13 runs of the 32 it meant to keep
+#: for the local searches (50 runs in all), so candidate runs cost about 1.5
+#: baseline runs there; 2 leaves a margin.
+CANDIDATE_RUN_COST = 2.0
+
+
+def screen_offsets(affordable, n_candidates, keep, offsets=SCREEN_OFFSETS):
+    """The screen points that fit in ``affordable`` baseline runs.
+
+    Every candidate is screened at every point of ``offsets`` (nearest the
+    baseline first) when that and ``keep`` runs for the local searches fit,
+    at :data:`CANDIDATE_RUN_COST` baseline runs each; otherwise the nearest
+    points are dropped, down to the last one.
+
+    Examples
+    --------
+    >>> screen_offsets(10**9, 8, 32) == SCREEN_OFFSETS
+    True
+    >>> screen_offsets(100, 8, 32)  # 2 x (2 x 8 + 32) = 96 fits
+    ((4, 0), (0, 4))
+    >>> screen_offsets(0, 8, 32)
+    ((0, 4),)
+    """
+    offsets = tuple(offsets)
+    while len(offsets) > 1 and affordable < CANDIDATE_RUN_COST * (
+        len(offsets) * n_candidates + keep
+    ):
+        offsets = offsets[1:]
+    return offsets
+
+
 class _Clock:
     """How many more runs fit in the time budget."""
 
@@ -576,12 +612,8 @@ def diagnose(
     jobs = []
     # the screen leaves time for the local searches of ``min_refine``
     # candidates, or is cut to its last points
-    offsets = SCREEN_OFFSETS
     keep = max(1, min_refine) * refine_budget
-    while (
-        len(offsets) > 1 and clock.affordable(runner) < len(offsets) * len(cands) + keep
-    ):
-        offsets = offsets[1:]
+    offsets = screen_offsets(clock.affordable(runner), len(cands), keep)
     if offsets != SCREEN_OFFSETS:
         notes.append(
             f"time budget: every candidate screened at {len(offsets)} point(s) "
