@@ -28,7 +28,8 @@ class CheckDam(Effect):
 
     A user-written effect (``module:Class``): the road is the covariate
     ``road`` (1 on the road); columns over it get ``tan(dam_angle)``, the
-    others keep their own ``tan(i_cr)``.
+    others keep their own ``tan(i_cr)``. The default is a user's guess, not
+    the truth run's value (:data:`CUSTOM`).
     """
 
     name = "check_dam"
@@ -36,7 +37,7 @@ class CheckDam(Effect):
 
     @classmethod
     def default_params(cls):
-        return {"covariate": "road", "dam_angle": 45.0}
+        return {"covariate": "road", "dam_angle": 30.0}
 
     def __init__(self, **params):
         super().__init__(**params)
@@ -169,7 +170,7 @@ def _stem_density(area, free, sources, seed):
 #: parameters in the truth run.
 #:
 #: - ``"obstacle"``: a road (categorical) that stops the flows,
-#:   :class:`CheckDam`;
+#:   :class:`CheckDam` with ``i_cr`` 45 degrees on the road;
 #: - ``"stand"``: ``stem_density`` (continuous, 0-1) whose dense stands raise
 #:   ``tan(i_cr)`` by up to 0.2 (:class:`StandResistance`, resistance 0.2
 #:   above a density of 0.5), a rule none of the built-ins has
@@ -178,7 +179,7 @@ CUSTOM = {
     "obstacle": (
         ("road", "categorical", None, lambda a, f, s, _: _road_line(a, f, s)),
         CheckDam,
-        {},
+        {"dam_angle": 45.0},
     ),
     "stand": (
         ("stem_density", "continuous", "1", _stem_density),

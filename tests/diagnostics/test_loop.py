@@ -21,9 +21,10 @@ judge the result:
 
 The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 80
 to 140 runs of 2 to 10 s (4 to 12 minutes on one core with its comparison):
-not the seconds each a unit test takes. The default suite runs two (``wet_b``, where the
-whole loop works, and the control, on two xdist workers: one group per
-area), the rest are ``slow`` (set ``DIPM_SLOW_TESTS=1``).
+not the seconds each a unit test takes. The default suite runs two
+(``wet_b``, where the whole loop works, and the control, on two xdist
+workers: one group per area), the rest are ``slow`` (set
+``DIPM_SLOW_TESTS=1``).
 """
 
 import json
@@ -298,9 +299,8 @@ def test_an_effect_no_builtin_has_is_named_by_its_covariate(loop, name):
     assert diag.verdict["missing_effect"] in verdicts, diag.verdict
     # the user writes the effect and adds it: the error falls
     user = getattr(areas, class_name)()
-    truth_params = areas.CUSTOM[name][2]
-    if truth_params:  # the user guessed, the truth's values are not known
-        assert user.params != {**user.params, **truth_params}
+    # the user guessed: the truth's values are not known
+    assert user.params != {**user.params, **areas.CUSTOM[name][2]}
     comp = loop.comparison(name, [user])
     d = comp.as_dict()
     truth = read_truth(loop.areas[name])["accuracy_truth_vs_observed"]
