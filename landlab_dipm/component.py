@@ -19,13 +19,19 @@ from .kernels.gravity import node_gradient
 from .kernels.grid_fields import (
     count_status,
     mark_footprints,
-    scatter_depth_and_deposit,
-    scatter_volume,
+    scatter_footprints,
     update_maxima,
 )
 from .kernels.interaction import hex_kernel_sum, pair_interaction
 from .kernels.interpolate import nearest_node, sample_bilinear
-from .kernels.motion import STATUS_LEFT, advance, find_nonfinite
+from .kernels.motion import (
+    NODATA_SINK,
+    NODATA_WALL,
+    STATUS_LEFT,
+    STATUS_NODATA,
+    advance,
+    find_nonfinite,
+)
 from .kernels.time_step import (
     max_acceleration,
     max_speed_and_height,
@@ -36,6 +42,9 @@ from .seeding import column_area, default_spacing, seed_from_thickness
 from .tracks import TrackRecorder
 
 __all__ = ["DepthIntegratedParticleMethod"]
+
+#: The no-data policies: what a column does at ground with no elevation.
+NODATA_POLICIES = {"sink": NODATA_SINK, "wall": NODATA_WALL}
 
 
 def _positive(name, value, *, allow_zero=False):
@@ -78,8 +87,10 @@ class DepthIntegratedParticleMethod(Component):
         Flow density ``rho`` (kg m-3). It cancels in the equations of motion
         (eq. 4 divided by ``rho h``) and scales the mass and energy reports.
     k0 : float
-        Earth pressure coefficient ``K0`` of eq. 3; 1 gives the hydrostatic
-        pressure of the shallow-water equation (eq. 1).
+        Static earth pressure coefficient ``K0`` of eq. 3 (paper: "the static
+        earth pressure"). The default 0.5 is Jaky's ``1 - sin(phi)`` for a
+        soil friction angle ``phi = 30 deg``; 1 is the hydrostatic pressure
+        of a fluid (docs/theory.md, "K0").
     alpha : float
         Pair coefficient ``alpha`` of eq. 3 (0.6, paper Fig. 2).
     d_lim_ratio : float
@@ -95,6 +106,13 @@ class DepthIntegratedParticleMethod(Component):
     effects : sequence of Effect
         Extra physics applied before every step (see
         :class:`~landlab_dipm.effects.base.Effect`).
+    affected_depth : float
+        A node is affected (``landslide__affected``) once its maximum flow
+        depth reaches this depth (m), > 0.
+    nodata : {"sink", "wall"}
+        What a column does at ground with no elevation (NaN): "sink" removes
+        it (its volume is counted as outflow into no-data), "wall" stops it
+        at the edge of the no-data.
     max_time : float
         Longest simulated time of :meth:`run_until_rest` (s).
     rest_speed : float
@@ -181,7 +199,8 @@ class DepthIntegratedParticleMethod(Component):
             "optional": False,
             "units": "m",
             "mapping": "node",
-            "doc": "Current depth of the flowing mass (particle volume per cell area)",
+            "doc": "Current depth of the mass: column volume over the cell area, "
+            "each column spread over the area it covers",
         },
         "landslide__max_flow_depth": {
             "dtype": float,
@@ -197,7 +216,7 @@ class DepthIntegratedParticleMethod(Component):
             "optional": False,
             "units": "m/s",
             "mapping": "node",
-            "doc": "Largest speed of the flow over the node so far",
+            "doc": "Largest along-bed speed of a column nearest to the node so far",
         },
         "landslide__deposit_thickness": {
             "dtype": float,
@@ -221,7 +240,7 @@ class DepthIntegratedParticleMethod(Component):
             "optional": False,
             "units": "-",
             "mapping": "node",
-            "doc": "1 where the flow has ever been (source and runout), else 0",
+            "doc": "1 where the maximum flow depth reached affected_depth, else 0",
         },
     }
 
@@ -249,13 +268,15 @@ class DepthIntegratedParticleMethod(Component):
         manning_n=0.1,
         critical_angle_deg=6.0,
         density=1800.0,
-        k0=1.0,
+        k0=0.5,
         alpha=0.6,
         d_lim_ratio=2.0,
         smoothing_exponent=0.0,
         spacing=None,
         particles=None,
         effects=(),
+        affected_depth=0.1,
+        nodata="sink",
         max_time=3600.0,
         rest_speed=0.01,
         courant=0.25,
@@ -300,6 +321,12 @@ class DepthIntegratedParticleMethod(Component):
         self._d0 = (
             default_spacing(dx) if spacing is None else _positive("spacing", spacing)
         )
+        self._affected_depth = _positive("affected_depth", affected_depth)
+        if nodata not in NODATA_POLICIES:
+            raise ValueError(
+                f"nodata must be one of {sorted(NODATA_POLICIES)}, got {nodata!r}"
+            )
+        self._nodata = nodata
         self._max_time = _positive("max_time", max_time)
         self._rest_speed = _positive("rest_speed", rest_speed)
         self._courant = _positive("courant", courant)
@@ -341,8 +368,9 @@ class DepthIntegratedParticleMethod(Component):
         self._grad = node_gradient(z, (self._geom[3], self._geom[4]), dx)
         self._time = 0.0
         self._n_steps = 0
-        self._outflow_volume = 0.0
-        self._n_removed = 0
+        self._outflow = {"grid_edge": 0.0, "nodata": 0.0}
+        self._removed = {"grid_edge": 0, "nodata": 0}
+        self._gained = 0.0  # volume added (or taken, < 0) by effects
         self._at_rest = state.size == 0
         self._applied = False
         self._update_topography = bool(update_topography)
@@ -359,14 +387,7 @@ class DepthIntegratedParticleMethod(Component):
             e.setup(grid, self._p)
         self._p.node[:] = nearest_node(self._p.x, self._p.y, grid_geometry=self._geom)
         self._refresh_heights()
-        scatter_volume(
-            self._p.x,
-            self._p.y,
-            self._p.volume,
-            self._p.active,
-            grid_geometry=self._geom,
-            out=grid.at_node["landslide__released_thickness"],
-        )
+        self._scatter(grid.at_node["landslide__released_thickness"])
         self._record_grid()
 
     # ------------------------------------------------------------------
@@ -512,17 +533,23 @@ class DepthIntegratedParticleMethod(Component):
             out=(self._ax, self._ay, p.h),
         )
 
+    def _scatter(self, depth, deposit=None):
+        """Depth (and deposit of the columns at rest) of the columns, in place."""
+        p = self._p
+        scatter_footprints(
+            p.x, p.y, p.volume, p.h, p.active, grid_geometry=self._geom,
+            depth=depth, deposit=deposit, vx=p.vx, vy=p.vy,
+            rest_speed=self._rest_speed, max_side=self._d_lim,
+        )  # fmt: skip
+
     def _record_grid(self):
         p = self._p
         at = self._grid.at_node
         depth = at["landslide__flow_depth"]
-        scatter_depth_and_deposit(
-            p.x, p.y, p.vx, p.vy, p.volume, p.active, rest_speed=self._rest_speed,
-            grid_geometry=self._geom, depth=depth,
-            deposit=at["landslide__deposit_thickness"],
-        )  # fmt: skip
+        self._scatter(depth, at["landslide__deposit_thickness"])
         update_maxima(
             depth, p.vx, p.vy, p.node, p.active,
+            affected_depth=self._affected_depth,
             max_depth=at["landslide__max_flow_depth"],
             max_speed=at["landslide__max_speed"],
             affected=at["landslide__affected"],
@@ -575,13 +602,72 @@ class DepthIntegratedParticleMethod(Component):
 
     @property
     def outflow_volume(self):
-        """Volume of the columns that left the grid (m3)."""
-        return self._outflow_volume
+        """Volume of the columns that left the flow, over every boundary (m3)."""
+        return self._outflow["grid_edge"] + self._outflow["nodata"]
+
+    @property
+    def outflow_by_kind(self):
+        """Outflow volume (m3) by boundary: ``{"grid_edge": .., "nodata": ..}``."""
+        return dict(self._outflow)
 
     @property
     def n_removed(self):
-        """Number of columns that left the grid."""
-        return self._n_removed
+        """Number of columns that left the flow, over every boundary."""
+        return self._removed["grid_edge"] + self._removed["nodata"]
+
+    @property
+    def removed_by_kind(self):
+        """Columns removed by boundary: ``{"grid_edge": .., "nodata": ..}``."""
+        return dict(self._removed)
+
+    @property
+    def released_volume(self):
+        """Volume of all columns at the start (m3)."""
+        return self._initial_volume
+
+    def mass_balance(self):
+        """Where the released volume is now (m3).
+
+        ``released_m3 + entrained_m3 = deposited_m3 + in_motion_m3 +
+        outflow_grid_edge_m3 + outflow_nodata_m3 + residual_m3``: columns
+        still in the flow count as deposited when slower than ``rest_speed``,
+        else in motion; ``entrained_m3`` is the volume effects added to the
+        columns (bed entrainment); the residual is what the books do not
+        explain (rounding only).
+
+        Returns
+        -------
+        dict
+            The terms above and ``relative_residual`` (residual / released).
+        """
+        p = self._p
+        a = p.active
+        speed2 = p.vx[a] ** 2 + p.vy[a] ** 2
+        vol = p.volume[a]
+        resting = speed2 < self._rest_speed**2
+        deposited = float(np.sum(vol[resting]))
+        moving = float(np.sum(vol[~resting]))
+        released = self.released_volume
+        residual = (
+            released
+            + self._gained
+            - deposited
+            - moving
+            - self._outflow["grid_edge"]
+            - self._outflow["nodata"]
+        )
+        return {
+            "released_m3": released,
+            "entrained_m3": self._gained,
+            "deposited_m3": deposited,
+            "in_motion_m3": moving,
+            "outflow_grid_edge_m3": self._outflow["grid_edge"],
+            "outflow_nodata_m3": self._outflow["nodata"],
+            "residual_m3": residual,
+            "relative_residual": (
+                residual / (released + self._gained) if released > 0 else 0.0
+            ),
+        }
 
     @property
     def spacing(self):
@@ -605,6 +691,8 @@ class DepthIntegratedParticleMethod(Component):
             "d_lim_ratio": self._d_lim_ratio,
             "smoothing_exponent": self._m,
             "spacing": self._d0,
+            "affected_depth": self._affected_depth,
+            "nodata": self._nodata,
             "rest_speed": self._rest_speed,
             "max_time": self._max_time,
         }
@@ -685,6 +773,7 @@ class DepthIntegratedParticleMethod(Component):
             dt=dt,
             m=self._m,
             gravity=self._g,
+            nodata=NODATA_POLICIES[self._nodata],
             node=p.node,
             status=self._status,
         )
@@ -695,11 +784,15 @@ class DepthIntegratedParticleMethod(Component):
                 f": particle {int(p.pid[k])} at ({p.x[k]:.3f}, {p.y[k]:.3f}), "
                 f"velocity ({p.vx[k]:.4g}, {p.vy[k]:.4g})"
             )
-        n_left, v_left = count_status(self._status, p.volume, STATUS_LEFT)
-        self._outflow_volume += v_left
-        self._n_removed += n_left
-        for e in self._effects:
-            e.update(self._grid, p, dt)
+        for kind, code in (("grid_edge", STATUS_LEFT), ("nodata", STATUS_NODATA)):
+            n_left, v_left = count_status(self._status, p.volume, code)
+            self._outflow[kind] += v_left
+            self._removed[kind] += n_left
+        if self._effects:
+            before = p.total_volume()
+            for e in self._effects:
+                e.update(self._grid, p, dt)
+            self._gained += float(p.total_volume() - before)
         self._time += dt
         self._n_steps += 1
         if self._n_steps % self._reorder_interval == 0:
@@ -771,16 +864,7 @@ class DepthIntegratedParticleMethod(Component):
                 callback(self)
             if self._at_rest:
                 break
-        at = self._grid.at_node
-        p = self._p
-        scatter_volume(
-            p.x,
-            p.y,
-            p.volume,
-            p.active,
-            grid_geometry=self._geom,
-            out=at["landslide__deposit_thickness"],
-        )
+        self._scatter(self._grid.at_node["landslide__deposit_thickness"])
         if self._update_topography and not self._applied:
             self.apply_to_topography()
 

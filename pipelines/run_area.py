@@ -47,6 +47,20 @@ def parse_args(argv):
         help="critical deposition angle i_cr (degrees); default 6",
     )
     ap.add_argument(
+        "--k0",
+        type=float,
+        default=None,
+        help="static earth pressure coefficient K0 of eq. 3; default 0.5 "
+        "(1 - sin 30 deg) or area.toml [dipm]",
+    )
+    ap.add_argument(
+        "--affected-depth",
+        type=float,
+        default=None,
+        help="a cell is affected once the flow is this deep over it (m); "
+        "default 0.1 or area.toml [dipm]",
+    )
+    ap.add_argument(
         "--spacing",
         type=float,
         default=None,
@@ -120,6 +134,8 @@ def main(argv=None):
                 allow_outside=args.allow_outside,
                 manning_n=args.manning_n,
                 critical_angle_deg=args.critical_angle,
+                k0=args.k0,
+                affected_depth=args.affected_depth,
                 spacing=args.spacing,
                 max_time=args.max_time,
             )
@@ -139,7 +155,8 @@ def main(argv=None):
     p = res.parameters
     print(
         f"area {res.area.name}: n = {p['manning_n']:g}, "
-        f"i_cr = {p['critical_angle_deg']:g} deg, d0 = {p['spacing']:g} m, "
+        f"i_cr = {p['critical_angle_deg']:g} deg, K0 = {p['k0']:g}, "
+        f"d0 = {p['spacing']:g} m, "
         f"{dipm.particles.size + dipm.n_removed} columns, "
         f"{res.area.failures.shape[0]} failures"
     )

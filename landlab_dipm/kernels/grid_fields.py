@@ -1,9 +1,18 @@
 """Particle to grid: flow depth, running maxima, affected nodes, footprints.
 
-The flow depth at a node is the particle volume given to it by area weighting
-(bilinear, "cloud in cell") divided by the cell area ``dx**2``; the weights of
-each particle sum to one, so the grid holds exactly the particle volume. The
-scatter runs serially: scattering under ``prange`` races and loses volume.
+The flow depth at a node is the particle volume given to it divided by the
+cell area ``dx**2``. A column of volume ``V`` and height ``h`` stands for the
+area ``A = V / h`` it covers; its volume is spread uniformly over a square of
+that area centred on it, and each node's cell receives the share of the square
+it overlaps (:func:`scatter_footprints`). The depth so obtained is a property
+of the flow, not of the particle count: a cell fully under a flow of height
+``h`` reads ``h`` at any spacing ``d0``, a cell half covered reads ``h/2``
+(the old "cloud in cell" weights smeared each column over four cells whatever
+its size). Parts of a square beyond the outermost nodes go to the edge cells,
+so the weights of each column sum to one and the grid holds exactly the
+particle volume. :func:`scatter_volume` keeps the bilinear weights for point
+volumes. The scatters run serially: scattering under ``prange`` races and
+loses volume.
 """
 
 import math
@@ -13,11 +22,153 @@ from numba import njit
 
 __all__ = [
     "count_status",
+    "scatter_footprints",
     "mark_footprints",
-    "scatter_depth_and_deposit",
     "scatter_volume",
     "update_maxima",
 ]
+
+
+@njit(cache=True, inline="always")
+def _overlap(lo, hi, k, n):
+    """Length of ``[lo, hi]`` inside cell ``k`` of ``n`` (cell units).
+
+    Cell ``k`` spans ``[k - 1/2, k + 1/2]``; the first and last cells reach
+    to infinity, so the lengths over ``k = 0 .. n-1`` add up to ``hi - lo``.
+    """
+    a = -math.inf if k == 0 else k - 0.5
+    b = math.inf if k == n - 1 else k + 0.5
+    return max(0.0, min(hi, b) - max(lo, a))
+
+
+@njit(cache=True)
+def _scatter_footprints(
+    x,
+    y,
+    volume,
+    h,
+    active,
+    vx,
+    vy,
+    rest_speed2,
+    h_min,
+    max_side,
+    x0,
+    y0,
+    dx,
+    nrows,
+    ncols,
+    depth,
+    deposit,
+):
+    depth[:] = 0.0
+    if deposit.shape[0] > 0:
+        deposit[:] = 0.0
+    inv_area = 1.0 / (dx * dx)
+    for i in range(x.shape[0]):
+        if not active[i]:
+            continue
+        side = min(math.sqrt(volume[i] / max(h[i], h_min)), max_side) / dx
+        half = 0.5 * side
+        fx = (x[i] - x0) / dx
+        fy = (y[i] - y0) / dx
+        c0 = min(max(int(math.floor(fx - half + 0.5)), 0), ncols - 1)
+        c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
+        r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
+        r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
+        v = volume[i] * inv_area / (side * side)
+        at_rest = deposit.shape[0] > 0 and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
+        for r in range(r0, r1 + 1):
+            wy = _overlap(fy - half, fy + half, r, nrows)
+            if wy == 0.0:
+                continue
+            for c in range(c0, c1 + 1):
+                w = v * wy * _overlap(fx - half, fx + half, c, ncols)
+                k = r * ncols + c
+                depth[k] += w
+                if at_rest:
+                    deposit[k] += w
+
+
+def scatter_footprints(
+    x,
+    y,
+    volume,
+    h,
+    active,
+    *,
+    grid_geometry,
+    depth,
+    deposit=None,
+    vx=None,
+    vy=None,
+    rest_speed=0.0,
+    h_min=1e-3,
+    max_side=math.inf,
+):
+    """Depth at node of columns spread over the area they cover, in place.
+
+    Column ``i`` covers the square of side ``sqrt(V_i / h_i)`` (``h_i``
+    floored at ``h_min``, the side capped at ``max_side``) centred on it.
+
+    Parameters
+    ----------
+    x, y, volume, h : ndarray of float
+        Position (m), volume ``V`` (m3) and height ``h`` (m) per column.
+    active : ndarray of bool
+        Columns in the flow.
+    grid_geometry : tuple
+        ``(x0, y0, dx, nrows, ncols)``.
+    depth : ndarray of float
+        Output: flow depth at node (m) of all active columns.
+    deposit : ndarray of float, optional
+        Output: the same for the columns slower than ``rest_speed``; needs
+        ``vx`` and ``vy``.
+
+    Examples
+    --------
+    A 2 m column covering 4 m2 centred on the corner of four 2 m cells puts
+    a quarter of its 8 m3 in each (0.5 m deep); centred on a node, all of it:
+
+    >>> import numpy as np
+    >>> depth = np.zeros(9)
+    >>> one = np.ones(1, bool)
+    >>> scatter_footprints(np.array([1.0]), np.array([1.0]), np.array([8.0]),
+    ...                    np.array([2.0]), one, depth=depth,
+    ...                    grid_geometry=(0.0, 0.0, 2.0, 3, 3))
+    >>> depth.reshape(3, 3).tolist()
+    [[0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.0, 0.0, 0.0]]
+    >>> scatter_footprints(np.array([2.0]), np.array([2.0]), np.array([8.0]),
+    ...                    np.array([2.0]), one, depth=depth,
+    ...                    grid_geometry=(0.0, 0.0, 2.0, 3, 3))
+    >>> depth.reshape(3, 3).tolist()
+    [[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 0.0]]
+    """
+    x0, y0, dx, nrows, ncols = grid_geometry
+    if deposit is None:
+        deposit = np.zeros(0)
+        vx = vy = x
+    elif vx is None or vy is None:
+        raise ValueError("scatter_footprints: deposit needs vx and vy")
+    _scatter_footprints(
+        x,
+        y,
+        volume,
+        h,
+        active,
+        vx,
+        vy,
+        float(rest_speed) ** 2,
+        float(h_min),
+        float(max_side),
+        x0,
+        y0,
+        dx,
+        nrows,
+        ncols,
+        depth,
+        deposit,
+    )
 
 
 @njit(cache=True)
@@ -39,77 +190,6 @@ def _scatter_volume(x, y, volume, active, x0, y0, dx, nrows, ncols, out):
         out[k + 1] += v * tx * (1.0 - ty)
         out[k + ncols] += v * (1.0 - tx) * ty
         out[k + ncols + 1] += v * tx * ty
-
-
-@njit(cache=True)
-def _scatter_depth_and_deposit(
-    x, y, vx, vy, volume, active, rest_speed2, x0, y0, dx, nrows, ncols, depth, deposit
-):
-    depth[:] = 0.0
-    deposit[:] = 0.0
-    inv_area = 1.0 / (dx * dx)
-    for i in range(x.shape[0]):
-        if not active[i]:
-            continue
-        fx = (x[i] - x0) / dx
-        fy = (y[i] - y0) / dx
-        c = min(max(int(fx), 0), ncols - 2)
-        r = min(max(int(fy), 0), nrows - 2)
-        tx = min(max(fx - c, 0.0), 1.0)
-        ty = min(max(fy - r, 0.0), 1.0)
-        k = r * ncols + c
-        v = volume[i] * inv_area
-        w00 = v * (1.0 - tx) * (1.0 - ty)
-        w10 = v * tx * (1.0 - ty)
-        w01 = v * (1.0 - tx) * ty
-        w11 = v * tx * ty
-        depth[k] += w00
-        depth[k + 1] += w10
-        depth[k + ncols] += w01
-        depth[k + ncols + 1] += w11
-        if vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2:
-            deposit[k] += w00
-            deposit[k + 1] += w10
-            deposit[k + ncols] += w01
-            deposit[k + ncols + 1] += w11
-
-
-def scatter_depth_and_deposit(
-    x, y, vx, vy, volume, active, *, rest_speed, grid_geometry, depth, deposit
-):
-    """Flow depth of all active columns and deposit of those at rest, one pass.
-
-    Columns slower than ``rest_speed`` count as deposit. Same weights as
-    :func:`scatter_volume`.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> depth, deposit = np.zeros(4), np.zeros(4)
-    >>> scatter_depth_and_deposit(
-    ...     np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.array([0.0, 3.0]),
-    ...     np.zeros(2), np.array([2.0, 1.0]), np.ones(2, bool), rest_speed=0.01,
-    ...     grid_geometry=(0.0, 0.0, 1.0, 2, 2), depth=depth, deposit=deposit)
-    >>> depth.tolist(), deposit.tolist()
-    ([2.0, 0.0, 0.0, 1.0], [2.0, 0.0, 0.0, 0.0])
-    """
-    x0, y0, dx, nrows, ncols = grid_geometry
-    _scatter_depth_and_deposit(
-        x,
-        y,
-        vx,
-        vy,
-        volume,
-        active,
-        rest_speed**2,
-        x0,
-        y0,
-        dx,
-        nrows,
-        ncols,
-        depth,
-        deposit,
-    )
 
 
 @njit(cache=True)
@@ -155,10 +235,14 @@ def scatter_volume(x, y, volume, active, *, grid_geometry, out=None):
 
 
 @njit(cache=True)
-def _update_maxima(depth, vx, vy, node, active, max_depth, max_speed, affected):
+def _update_maxima(
+    depth, vx, vy, node, active, affected_depth, max_depth, max_speed, affected
+):
     for k in range(depth.shape[0]):
         if depth[k] > max_depth[k]:
             max_depth[k] = depth[k]
+        if max_depth[k] >= affected_depth:
+            affected[k] = 1
     for i in range(vx.shape[0]):
         if not active[i]:
             continue
@@ -168,27 +252,39 @@ def _update_maxima(depth, vx, vy, node, active, max_depth, max_speed, affected):
         s = math.sqrt(vx[i] * vx[i] + vy[i] * vy[i])
         if s > max_speed[k]:
             max_speed[k] = s
-        affected[k] = 1
 
 
-def update_maxima(depth, vx, vy, node, active, *, max_depth, max_speed, affected):
+def update_maxima(
+    depth, vx, vy, node, active, *, affected_depth, max_depth, max_speed, affected
+):
     """Fold the current state into the running maxima, in place.
 
-    ``max_depth`` takes the node-wise maximum of ``depth``; the nearest node
-    of every active particle takes its speed into ``max_speed`` and is marked
-    in ``affected`` (reached by the flow).
+    ``max_depth`` takes the node-wise maximum of ``depth``, and a node is
+    ``affected`` once its maximum depth reaches ``affected_depth`` (m), so
+    the two rasters agree by construction. The nearest node of every active
+    particle takes its speed into ``max_speed``.
 
     Examples
     --------
     >>> import numpy as np
     >>> md, ms, af = np.zeros(3), np.zeros(3), np.zeros(3, np.uint8)
-    >>> update_maxima(np.array([0.0, 2.0, 0.0]), np.array([3.0]), np.array([4.0]),
-    ...               np.array([2]), np.array([True]), max_depth=md,
-    ...               max_speed=ms, affected=af)
+    >>> update_maxima(np.array([0.05, 2.0, 0.0]), np.array([3.0]),
+    ...               np.array([4.0]), np.array([2]), np.array([True]),
+    ...               affected_depth=0.1, max_depth=md, max_speed=ms, affected=af)
     >>> md.tolist(), ms.tolist(), af.tolist()
-    ([0.0, 2.0, 0.0], [0.0, 0.0, 5.0], [0, 0, 1])
+    ([0.05, 2.0, 0.0], [0.0, 0.0, 5.0], [0, 1, 0])
     """
-    _update_maxima(depth, vx, vy, node, active, max_depth, max_speed, affected)
+    _update_maxima(
+        depth,
+        vx,
+        vy,
+        node,
+        active,
+        float(affected_depth),
+        max_depth,
+        max_speed,
+        affected,
+    )
 
 
 @njit(cache=True)

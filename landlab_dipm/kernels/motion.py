@@ -1,12 +1,29 @@
 """One explicit step of the particle equations of motion (paper eq. 1).
 
-Per particle: bed-parallel gravity (:mod:`.gravity`) and the interaction
-acceleration (:mod:`.interaction`) give a trial velocity, bed friction
-(:mod:`.bed_friction`) is applied implicitly to it, then the position advances
-with the new velocity (semi-implicit Euler). A particle that leaves the node
-extent, or reaches ground with no elevation (NaN), is deactivated and flagged
-as outflow. Non-finite state is found by :func:`find_nonfinite`, a separate
-pass compiled without fast-math.
+The formulation is along the bed (docs/theory.md, "Formulation"): the stored
+velocity ``(vx, vy)`` of a column has the heading of its horizontal motion and
+the magnitude of its speed along the bed, ``S``. Per particle and step:
+
+1. the horizontal velocity ``u = (vx, vy) / sqrt(1 + (e . G)^2)`` (``e`` the
+   unit heading, ``G`` the bed gradient at the column);
+2. the trial velocity ``u* = u + dt M^-1 (F_int - g G)`` with the inverse bed
+   metric ``M^-1`` (:mod:`.gravity`): bed-parallel gravity and the pair
+   interaction ``F_int`` (:mod:`.interaction`);
+3. bed friction (:mod:`.bed_friction`) applied implicitly to the along-bed
+   trial speed ``S* = sqrt(|u*|^2 + (u* . G)^2)``, giving ``S'``;
+4. ``x += dt u* S'/S*``; the stored velocity becomes the heading of ``u*``
+   with magnitude ``S'``.
+
+Because the along-bed speed is what is stored, it carries through a change of
+slope unchanged (no curvature term): the work of the yield stress over an
+along-bed distance ``ds`` is ``g cos(theta) tan(i_cr) ds = g tan(i_cr) dx_h``,
+so a column obeys the energy line (horizontal reach = drop / tan(i_cr)).
+
+A particle that leaves the node extent is deactivated (``STATUS_LEFT``). At
+ground with no elevation (NaN) the ``nodata`` policy decides: ``NODATA_SINK``
+deactivates the column (``STATUS_NODATA``), ``NODATA_WALL`` keeps it where it
+was and stops it (``STATUS_BLOCKED``). Non-finite state is found by
+:func:`find_nonfinite`, a separate pass compiled without fast-math.
 """
 
 import math
@@ -19,11 +36,29 @@ from .bed_friction import friction_speed
 from .gravity import bed_gravity
 from .interpolate import bilinear_at, nearest_node_at
 
-__all__ = ["advance", "find_nonfinite", "STATUS_OK", "STATUS_LEFT", "STATUS_NONFINITE"]
+__all__ = [
+    "advance",
+    "find_nonfinite",
+    "NODATA_SINK",
+    "NODATA_WALL",
+    "STATUS_OK",
+    "STATUS_LEFT",
+    "STATUS_NONFINITE",
+    "STATUS_NODATA",
+    "STATUS_BLOCKED",
+]
 
 STATUS_OK = 0
+#: Left the node extent (outflow over the grid edge).
 STATUS_LEFT = 1
 STATUS_NONFINITE = 2
+#: Reached ground with no elevation and was removed (outflow into no-data).
+STATUS_NODATA = 3
+#: Stopped at the edge of ground with no elevation (``NODATA_WALL``).
+STATUS_BLOCKED = 4
+
+NODATA_SINK = 0
+NODATA_WALL = 1
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -49,6 +84,7 @@ def _advance(
     m,
     gravity,
     h_min,
+    nodata,
     node,
     status,
 ):
@@ -58,33 +94,78 @@ def _advance(
         status[i] = STATUS_OK
         if not active[i]:
             continue
+        if not (math.isfinite(vx[i]) and math.isfinite(vy[i])):
+            status[i] = STATUS_NONFINITE  # left as it is for the report
+            continue
         gx = bilinear_at(grad_x, x0, y0, dx, nrows, ncols, x[i], y[i])
         gy = bilinear_at(grad_y, x0, y0, dx, nrows, ncols, x[i], y[i])
         if math.isnan(gx) or math.isnan(gy):
-            active[i] = False
-            status[i] = STATUS_LEFT
+            # Only a column placed on no-data ground gets here (the checks
+            # below stop or remove a column before it steps onto it).
+            if nodata == NODATA_WALL:
+                vx[i] = 0.0
+                vy[i] = 0.0
+                status[i] = STATUS_BLOCKED
+            else:
+                active[i] = False
+                status[i] = STATUS_NODATA
+                node[i] = -1
             continue
         agx, agy, cos_t = bed_gravity(gx, gy, gravity)
-        ux = vx[i] + dt * (agx + ax[i])
-        uy = vy[i] + dt * (agy + ay[i])
-        speed = math.sqrt(ux * ux + uy * uy)
-        if speed > 0.0:
-            u = friction_speed(
-                speed, max(h[i], h_min), n[i], tan_icr[i], cos_t, dt, m, gravity
+        # 1. horizontal velocity from the stored along-bed velocity
+        sx = vx[i]
+        sy = vy[i]
+        s0 = math.sqrt(sx * sx + sy * sy)
+        if s0 > 0.0:
+            eg = (sx * gx + sy * gy) / s0
+            f = 1.0 / math.sqrt(1.0 + eg * eg)
+            sx *= f
+            sy *= f
+        # 2. trial velocity: gravity along the bed, interaction through M^-1
+        fx = ax[i]
+        fy = ay[i]
+        gf = (gx * fx + gy * fy) * cos_t * cos_t
+        ux = sx + dt * (agx + fx - gx * gf)
+        uy = sy + dt * (agy + fy - gy * gf)
+        # 3. bed friction on the along-bed speed
+        uh = math.sqrt(ux * ux + uy * uy)
+        new_vx = 0.0
+        new_vy = 0.0
+        if uh > 0.0:
+            uz = ux * gx + uy * gy
+            s_trial = math.sqrt(uh * uh + uz * uz)
+            s_new = friction_speed(
+                s_trial, max(h[i], h_min), n[i], tan_icr[i], cos_t, dt, m, gravity
             )
-            ux *= u / speed
-            uy *= u / speed
+            ux *= s_new / s_trial
+            uy *= s_new / s_trial
+            new_vx = ux * s_trial / uh
+            new_vy = uy * s_trial / uh
+        # 4. move, unless the step ends on no-data ground behind a wall
         xi = x[i] + dt * ux
         yi = y[i] + dt * uy
-        vx[i] = ux
-        vy[i] = uy
+        code = STATUS_OK
+        if not (math.isfinite(xi) and math.isfinite(yi)):
+            code = STATUS_NONFINITE  # the state is kept for the report
+            new_vx = ux
+            new_vy = uy
+        elif xi < x0 or yi < y0 or xi > x_max or yi > y_max:
+            code = STATUS_LEFT
+        elif math.isnan(bilinear_at(grad_x, x0, y0, dx, nrows, ncols, xi, yi)):
+            code = STATUS_BLOCKED if nodata == NODATA_WALL else STATUS_NODATA
+        status[i] = code
+        if code == STATUS_BLOCKED:
+            vx[i] = 0.0
+            vy[i] = 0.0
+            continue
+        vx[i] = new_vx
+        vy[i] = new_vy
         x[i] = xi
         y[i] = yi
-        if xi < x0 or yi < y0 or xi > x_max or yi > y_max:
+        if code == STATUS_LEFT or code == STATUS_NODATA:
             active[i] = False
-            status[i] = STATUS_LEFT
             node[i] = -1
-        else:
+        elif code == STATUS_OK:
             node[i] = nearest_node_at(x0, y0, dx, nrows, ncols, xi, yi)
 
 
@@ -140,6 +221,7 @@ def advance(
     m=0.0,
     gravity=9.80665,
     h_min=1e-3,
+    nodata=NODATA_SINK,
     node=None,
     status=None,
 ):
@@ -148,7 +230,9 @@ def advance(
     Parameters
     ----------
     x, y, vx, vy : ndarray of float
-        Position (m) and horizontal velocity (m/s); updated in place.
+        Position (m) and along-bed velocity (m/s: the heading of the
+        horizontal motion, the magnitude of the speed along the bed);
+        updated in place.
     accel : tuple of ndarray
         ``(ax, ay)`` interaction acceleration (m s-2).
     h : ndarray of float
@@ -165,6 +249,9 @@ def advance(
         Time step (s).
     m, gravity, h_min : float
         As in :func:`~landlab_dipm.kernels.bed_friction.apply_bed_friction`.
+    nodata : int
+        ``NODATA_SINK`` (remove columns that reach ground with no elevation)
+        or ``NODATA_WALL`` (stop them at its edge).
     node, status : ndarray of int64, optional
         Outputs: nearest node, and ``STATUS_*`` code of every particle.
 
@@ -174,7 +261,8 @@ def advance(
 
     Examples
     --------
-    A frictionless column on a plane of slope 1 gains ``dt g sin(45 deg)``:
+    A frictionless column on a plane of slope 1 gains ``dt g sin(45 deg)`` of
+    along-bed speed, of which ``cos(45 deg)`` is horizontal:
 
     >>> import numpy as np
     >>> z = np.add.outer(np.zeros(3), -np.arange(3.0)).ravel()  # z = -x
@@ -188,6 +276,8 @@ def advance(
     ...     grid_geometry=(0.0, 0.0, 1.0, 3, 3), dt=0.1, gravity=10.0)
     >>> round(float(vx[0]), 6), int(status[0])
     (0.707107, 0)
+    >>> round(float(x[0] - 0.5), 6)  # dt * 0.707107 * cos(45 deg)
+    0.05
     """
     npart = x.shape[0]
     if node is None:
@@ -217,6 +307,7 @@ def advance(
         m,
         gravity,
         h_min,
+        int(nodata),
         node,
         status,
     )

@@ -82,7 +82,11 @@ def test_random_runs_conserve_volume_and_cover_sources(seed, n, icr):
     dipm = DepthIntegratedParticleMethod(
         grid, manning_n=n, critical_angle_deg=icr, particles=parts
     )
-    src_nodes = np.unique(dipm.particles.node)
+    # the source's nodes as deep as the affected depth (the rule of
+    # landslide__affected), from the scar the component wrote at the start
+    released = grid.at_node["landslide__released_thickness"].copy()
+    src_nodes = np.flatnonzero(released >= 0.1)
+    assert src_nodes.size > 0
     v0 = parts["volume"].sum()
     dipm.run_until_rest(max_time=120.0)
     p = dipm.particles
