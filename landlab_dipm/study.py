@@ -675,6 +675,88 @@ def _predict(values, candidates, shape):
         return -np.abs(xc * scale - best).sum(axis=1)
 
 
+def coarse_design(shape):
+    """First stage of :func:`refine_steps`: the points run before any fit.
+
+    Up to two dimensions, every combination of both ends and the middle of
+    each (``3**D`` points). Beyond two (a third parameter such as ``k0``),
+    that 3 x 3 design of the first two at the middle of the others, plus
+    both ends of each other dimension at the centre: ``9 + 2 (D - 2)``
+    points, so a third dimension adds two coarse runs, not eighteen.
+
+    Examples
+    --------
+    >>> len(coarse_design((8, 6))), len(coarse_design((8, 6, 3)))
+    (9, 11)
+    """
+    if len(shape) <= 2:
+        return list(itertools.product(*(_coarse_levels(k) for k in shape)))
+    mid = [round((k - 1) / 2) for k in shape]
+    head = itertools.product(*(_coarse_levels(k) for k in shape[:2]))
+    out = [(*p, *mid[2:]) for p in head]
+    for d in range(2, len(shape)):
+        for level in _coarse_levels(shape[d]):
+            q = list(mid)
+            q[d] = level
+            if tuple(q) not in out:
+                out.append(tuple(q))
+    return out
+
+
+def default_budget(shape):
+    """Runs :func:`refine_steps` may spend when no budget is given.
+
+    A third of the grid, at least the coarse design, for up to two
+    dimensions; beyond two, 1.5 times the budget of the grid of the first
+    two: a search that also fits ``k0`` costs at most 1.5 times the search
+    over ``(n, i_cr)`` alone.
+
+    Examples
+    --------
+    >>> default_budget((8, 6)), default_budget((8, 6, 3))
+    (16, 24)
+    """
+    shape = tuple(shape)
+    if len(shape) <= 2:
+        return max(len(coarse_design(shape)), math.prod(shape) // 3)
+    return max(len(coarse_design(shape)), (3 * default_budget(shape[:2])) // 2)
+
+
+def bracketing(dims, best):
+    """Where the best point of a grid sits on an edge of a dimension.
+
+    Parameters
+    ----------
+    dims : sequence of (str, sequence of float)
+        The grid's dimensions.
+    best : dict
+        ``{dimension: value}`` of the best point.
+
+    Returns
+    -------
+    dict
+        ``{dimension: "low" | "high"}`` for each dimension of more than one
+        value whose best value is its smallest or largest: the optimum may lie
+        beyond the grid there (empty when it is bracketed).
+
+    Examples
+    --------
+    >>> bracketing([("manning_n", (0.1, 0.2, 0.3)), ("k0", (0.5,))],
+    ...            {"manning_n": 0.3, "k0": 0.5})
+    {'manning_n': 'high'}
+    """
+    out = {}
+    for name, values in dims:
+        values = sorted(values)
+        if len(values) < 2 or name not in best:
+            continue
+        if best[name] == values[0]:
+            out[name] = "low"
+        elif best[name] == values[-1]:
+            out[name] = "high"
+    return out
+
+
 def refine_search(shape, objective, *, budget=None, batch=2, patience=3):
     """Maximise ``objective`` over the index grid ``shape`` without visiting it all.
 
@@ -741,9 +823,9 @@ def refine_steps(shape, *, budget=None, batch=2, patience=3):
         raise ValueError(f"shape must hold counts >= 1, got {shape}")
     if batch < 1 or patience < 0:
         raise ValueError("batch must be >= 1 and patience >= 0")
-    coarse = list(itertools.product(*(_coarse_levels(k) for k in shape)))
+    coarse = coarse_design(shape)
     if budget is None:
-        budget = max(len(coarse), math.prod(shape) // 3)
+        budget = default_budget(shape)
     values = {}
 
     def best_point():
@@ -979,6 +1061,9 @@ class Sweep:
         if not rows:
             raise ValueError(f"{name}: no scored run")
         out = calibrate([p for _, p, _ in rows], acc, margin)
+        edges = bracketing(self.grid.dims, out["best"])
+        out["bracketed"] = not edges
+        out["unbracketed"] = edges
         out["area"] = name if name != "joint" else [a.name for a in self.areas]
         out["grid"] = {n: list(v) for n, v in self.grid.dims}
         out["grid_size"] = self.grid.size
@@ -1080,6 +1165,10 @@ class Sweep:
         )
         if fixed:
             title += " (" + ", ".join(f"{n} = {v:.3g}" for n, v in fixed.items()) + ")"
+        if cal.get("unbracketed"):
+            title += "\noptimum NOT bracketed: best on the grid's " + ", ".join(
+                f"{side} {n} edge" for n, side in cal["unbracketed"].items()
+            )
         return plot_heatmap(
             path,
             xs,

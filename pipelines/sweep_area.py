@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PROG = "sweep_area.py"
 
 
-RANGE_OPTIONS = ("--manning-n", "--critical-angle", "--effect-param")
+RANGE_OPTIONS = ("--manning-n", "--critical-angle", "--k0", "--effect-param")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -72,6 +72,13 @@ def parse_args(argv):
         default="2:12:6",
         metavar="RANGE",
         help="critical deposition angle i_cr values, degrees (default 2:12:6)",
+    )
+    ap.add_argument(
+        "--k0",
+        default=None,
+        metavar="RANGE",
+        help="static earth pressure K0 values, e.g. 0.3:0.7:3 (default: not "
+        "swept, 0.5 or area.toml [dipm])",
     )
     ap.add_argument(
         "--effect",
@@ -145,8 +152,11 @@ def main(argv=None):
     from landlab_dipm.study import ParameterGrid, Sweep, study_area
 
     try:
+        ranges = {"manning_n": args.manning_n, "critical_angle_deg": args.critical_angle}
+        if args.k0 is not None:
+            ranges["k0"] = args.k0
         grid = ParameterGrid.from_ranges(
-            {"manning_n": args.manning_n, "critical_angle_deg": args.critical_angle},
+            ranges,
             effects=args.effect,
             effect_params=effect_ranges(args.effect_param),
         )
@@ -211,6 +221,12 @@ def main(argv=None):
             f"{r['manning_n'][1]:.3g}, i_cr {r['critical_angle_deg'][0]:.3g}-"
             f"{r['critical_angle_deg'][1]:.3g} deg"
         )
+        if cal.get("unbracketed"):
+            print(
+                "  optimum NOT bracketed: best on the grid's "
+                + ", ".join(f"{side} {n} edge" for n, side in cal["unbracketed"].items())
+                + "; extend the range there"
+            )
         print(f"  {sweep.folder(name)}/")
     return 0
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from landlab_dipm import study_cache
+from landlab_dipm import study, study_cache
 from landlab_dipm.study import (
     ParameterGrid,
     Sweep,
@@ -415,3 +415,34 @@ def test_cluster_survives_a_killed_worker(area, tmp_path, cluster):
     assert _scores(sweep.results["tiny"]) == _scores(ref.results["tiny"])
     client.wait_for_workers(2, timeout=120)  # the nanny brings it back
     assert killed not in client.run(os.getpid).values()
+
+
+def test_three_parameter_search_costs_at_most_half_again_the_two_parameter_one():
+    # A smooth peak over (n, i_cr, k0) indices at (5, 2, 1), k0 adding a bowl
+    # of its own: the 3-D search finds it within 1.5x the 2-D search's runs.
+    def f2(pts):
+        return [-((i - 5) ** 2) - 3 * (j - 2) ** 2 for i, j in pts]
+
+    def f3(pts):
+        return [
+            -((i - 5) ** 2) - 3 * (j - 2) ** 2 - 4 * (k - 1) ** 2 for i, j, k in pts
+        ]
+
+    _, seen2 = study.refine_search((8, 6), f2)
+    best3, seen3 = study.refine_search((8, 6, 5), f3)
+    assert best3 == (5, 2, 1)
+    assert len(seen3) <= 1.5 * study.default_budget((8, 6))
+    assert len(seen2) <= study.default_budget((8, 6))
+
+
+def test_calibration_says_when_the_optimum_is_not_bracketed():
+    dims = [("manning_n", (0.1, 0.2, 0.3)), ("critical_angle_deg", (4.0, 8.0))]
+    assert study.bracketing(dims, {"manning_n": 0.2, "critical_angle_deg": 8.0}) == {
+        "critical_angle_deg": "high"
+    }
+    assert study.bracketing(dims, {"manning_n": 0.1, "critical_angle_deg": 4.0}) == {
+        "manning_n": "low",
+        "critical_angle_deg": "low",
+    }
+    inner = [("manning_n", (0.1, 0.2, 0.3)), ("critical_angle_deg", (4.0, 6.0, 8.0))]
+    assert study.bracketing(inner, {"manning_n": 0.2, "critical_angle_deg": 6.0}) == {}
