@@ -127,14 +127,16 @@ def heights_and_accelerations(x, y, volume, h0, *, d0, d_lim, k0, alpha, gravity
     h += np.bincount(i, weights=volume[j] * w, minlength=n)
     h += np.bincount(j, weights=volume[i] * w, minlength=n)
     h /= kappa
-    # eq. 3, pair means: force per unit (rho g) on i along e_ji
+    # eq. 3, pair mean h0, harmonic mean weight: force per unit (rho g) on i
     f = (
         (alpha / 3.0)
         * k0
         * (0.5 * (h0[i] + h0[j]) / d0)
         * ((d_lim - d) / d0)
-        * 0.5
-        * (volume[i] + volume[j])
+        * 2.0
+        * volume[i]
+        * volume[j]
+        / (volume[i] + volume[j])
     )
     ok = d > 0
     ex = np.where(ok, (x[i] - x[j]) / np.where(ok, d, 1.0), 0.0)
@@ -160,7 +162,7 @@ def reference_step(
     geom,
     d0,
     d_lim_ratio=2.0,
-    k0=1.0,
+    k0=0.5,
     alpha=0.6,
     m=0.0,
     gravity=GRAVITY,
@@ -194,10 +196,25 @@ def reference_step(
     on_bed = np.isfinite(gx) & np.isfinite(gy)
     gx = np.where(on_bed, gx, 0.0)
     gy = np.where(on_bed, gy, 0.0)
-    cos_t = 1.0 / np.sqrt(1.0 + gx * gx + gy * gy)
-    ux = vx + dt * (-gravity * gx * cos_t + ax)
-    uy = vy + dt * (-gravity * gy * cos_t + ay)
-    speed = np.hypot(ux, uy)
+    # Along-bed formulation (docs/theory.md, "Formulation"): (vx, vy) is the
+    # along-bed velocity; its horizontal part has the same heading e and the
+    # magnitude S / sqrt(1 + (e . G)^2).
+    g2 = 1.0 + gx * gx + gy * gy
+    cos_t = 1.0 / np.sqrt(g2)
+    s_old = np.hypot(vx, vy)
+    slope_along = np.where(
+        s_old > 0, (vx * gx + vy * gy) / np.where(s_old > 0, s_old, 1.0), 0.0
+    )
+    horiz = 1.0 / np.sqrt(1.0 + slope_along**2)
+    # the horizontal force per unit mass (pair push minus g grad z) through
+    # the inverse bed metric (I + G G^T)^-1
+    fx = ax - gravity * gx
+    fy = ay - gravity * gy
+    gf = (gx * fx + gy * fy) / g2
+    ux = vx * horiz + dt * (fx - gx * gf)
+    uy = vy * horiz + dt * (fy - gy * gf)
+    uh = np.hypot(ux, uy)
+    speed = np.sqrt(uh**2 + (ux * gx + uy * gy) ** 2)  # along the bed
     yield_decel = gravity * cos_t * s["tan_icr"][act]
     if m != 0.0:
         yield_decel = yield_decel * speed**m
@@ -208,8 +225,12 @@ def reference_step(
         rest > 0, 2.0 * rest / (1.0 + np.sqrt(1.0 + 4.0 * c * np.maximum(rest, 0))), 0.0
     )
     scale = np.where(speed > 0, u / np.where(speed > 0, speed, 1.0), 0.0)
-    ux *= scale
+    ux *= scale  # the horizontal velocity of the move
     uy *= scale
+    # the stored velocity: heading of the move, magnitude the along-bed speed
+    to_bed = np.where(uh > 0, speed / np.where(uh > 0, uh, 1.0), 0.0)
+    vx_new = ux * to_bed
+    vy_new = uy * to_bed
     nx = x + dt * ux
     ny = y + dt * uy
     x0, y0, dx, nrows, ncols = geom
@@ -220,8 +241,8 @@ def reference_step(
         & (ny <= y0 + (nrows - 1) * dx)
     )
     moved = act[on_bed]
-    s["vx"][moved] = ux[on_bed]
-    s["vy"][moved] = uy[on_bed]
+    s["vx"][moved] = vx_new[on_bed]
+    s["vy"][moved] = vy_new[on_bed]
     s["x"][moved] = nx[on_bed]
     s["y"][moved] = ny[on_bed]
     s["active"][act[~on_bed | ~inside]] = False

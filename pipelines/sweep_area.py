@@ -152,7 +152,10 @@ def main(argv=None):
     from landlab_dipm.study import ParameterGrid, Sweep, study_area
 
     try:
-        ranges = {"manning_n": args.manning_n, "critical_angle_deg": args.critical_angle}
+        ranges = {
+            "manning_n": args.manning_n,
+            "critical_angle_deg": args.critical_angle,
+        }
         if args.k0 is not None:
             ranges["k0"] = args.k0
         grid = ParameterGrid.from_ranges(
@@ -224,7 +227,9 @@ def main(argv=None):
         if cal.get("unbracketed"):
             print(
                 "  optimum NOT bracketed: best on the grid's "
-                + ", ".join(f"{side} {n} edge" for n, side in cal["unbracketed"].items())
+                + ", ".join(
+                    f"{side} {n} edge" for n, side in cal["unbracketed"].items()
+                )
                 + "; extend the range there"
             )
         print(f"  {sweep.folder(name)}/")

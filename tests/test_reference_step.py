@@ -61,7 +61,7 @@ def random_columns(seed, grid):
 
 PARAMS = [
     {},
-    {"k0": 0.5, "alpha": 0.7, "d_lim_ratio": 2.3, "smoothing_exponent": 0.5,
+    {"k0": 1.0, "alpha": 0.7, "d_lim_ratio": 2.3, "smoothing_exponent": 0.5,
      "manning_n": 0.06, "critical_angle_deg": 15.0},
 ]  # fmt: skip
 
@@ -91,7 +91,7 @@ def test_component_step_matches_numpy_reference(params):
         manning_n=params.get("manning_n", 0.1),
         critical_angle_deg=params.get("critical_angle_deg", 6.0),
         d0=D0,
-        k0=params.get("k0", 1.0),
+        k0=params.get("k0", 0.5),
         alpha=params.get("alpha", 0.6),
         d_lim_ratio=params.get("d_lim_ratio", 2.0),
         m=params.get("smoothing_exponent", 0.0),

@@ -9,9 +9,13 @@ One pass over the neighbours of every particle computes both
 
   a force per unit column weight, so the acceleration of particle *i* is
   ``g f_ij`` along the line from *j* to *i*. Columns of unequal size use the
-  pair means ``h0 = (h0_i + h0_j) / 2`` and weight ``(V_i + V_j) / 2``, which
-  keeps the pair forces equal and opposite (momentum is conserved) and reduces
-  to eq. 3 for equal columns;
+  pair mean ``h0 = (h0_i + h0_j) / 2`` and the harmonic mean weight
+  ``2 V_i V_j / (V_i + V_j)``, which keeps the pair forces equal and opposite
+  (momentum is conserved), reduces to eq. 3 for equal columns, and never
+  pushes a column harder than twice eq. 3 whatever its neighbour (with the
+  arithmetic mean a thin rim column next to thick ones was pushed by
+  ``(V_i + V_j)/(2 V_i)`` times eq. 3, without bound: the rim of a pile at
+  rest blew out at 2.9 m/s);
 
 * the column height, a kernel estimate of volume per unit area
 
@@ -159,8 +163,9 @@ def _pair_interaction(
                     r = math.sqrt(r2)
                     sh += volume[j] * _wendland(r * inv_r)
                     if r > 0.0:
-                        # f_ij * weight: (h0_i + h0_j)/2 * (V_i + V_j)/2 * (d_lim - r)
-                        s = 0.25 * (h0i + h0[j]) * (vi + volume[j]) * (d_lim - r) / r
+                        # f_ij * weight: (h0_i + h0_j)/2 * 2 V_i V_j/(V_i + V_j)
+                        vj = volume[j]
+                        s = (h0i + h0[j]) * vi * vj / (vi + vj) * (d_lim - r) / r
                         sx += s * dx
                         sy += s * dy
         ax[i] = force_coef * sx / vi
@@ -222,7 +227,8 @@ def _pair_interaction_sorted(
                     r = math.sqrt(r2)
                     sh += volume[j] * _wendland(r * inv_r)
                     if r > 0.0:
-                        s = 0.25 * (h0i + h0[j]) * (vi + volume[j]) * (d_lim - r) / r
+                        vj = volume[j]
+                        s = (h0i + h0[j]) * vi * vj / (vi + vj) * (d_lim - r) / r
                         sx += s * dx
                         sy += s * dy
         ax[i] = force_coef * sx / vi

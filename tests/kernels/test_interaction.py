@@ -71,6 +71,24 @@ def test_pair_force_matches_eq3():
     assert ax.tolist() == [0.0, 0.0]  # no force beyond d_lim
 
 
+def test_thin_column_next_to_a_thick_one_is_pushed_at_most_twice_eq3():
+    # Weight of an unequal pair: the harmonic mean 2 V_i V_j / (V_i + V_j).
+    # For V_i = 1, V_j = 999 the thin column's acceleration is
+    # g f 2 * 999 / 1000 = 1.998 g f (eq. 3's f with the pair mean h0), the
+    # thick one's 1.998 g f / 999: equal and opposite forces.
+    d0, d_lim, g = 2.0, 4.0, 9.81
+    x = np.array([0.0, 1.0])
+    y = np.zeros(2)
+    h0 = np.array([0.5, 1.5])
+    ax, _, _ = pair_interaction(
+        x, y, np.array([999.0, 1.0]), h0, cells=_cells(x, y, d_lim), d0=d0,
+        d_lim=d_lim, k0=0.5, alpha=0.6, gravity=g, kappa=1.0,
+    )  # fmt: skip
+    f = 0.6 / 3 * 0.5 * 1.0 / d0 * (d_lim - 1.0) / d0
+    assert ax[1] == pytest.approx(g * f * 1.998, rel=1e-12)
+    assert ax[0] == pytest.approx(-g * f * 1.998 / 999.0, rel=1e-12)
+
+
 def test_pair_forces_sum_to_zero():
     rng = np.random.default_rng(1)
     n = 3000

@@ -44,7 +44,9 @@ def _series(area_name, **params):
         dipm = simulate(area, p)
         assert dipm.at_rest
         summary, _ = score(area, dipm, p)
-        out.append((int(simulated_affected(area, dipm).sum()), summary["accuracy_index"]))
+        out.append(
+            (int(simulated_affected(area, dipm).sum()), summary["accuracy_index"])
+        )
     return np.array(out, dtype=float)
 
 
@@ -70,7 +72,9 @@ CASES = [
         id="tomisato-paper-defaults",
         marks=[
             pytest.mark.xfail(strict=True, reason="area 3.7 % apart (dx/2 lower)"),
-            pytest.mark.skipif(not SLOW, reason="13 min on one core: DIPM_SLOW_TESTS=1"),
+            pytest.mark.skipif(
+                not SLOW, reason="13 min on one core: DIPM_SLOW_TESTS=1"
+            ),
         ],
     ),
 ]
