@@ -32,6 +32,21 @@ def cpu_seconds():
     return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
+def main_config(work, log_name):
+    """AvaFrame's general configuration for ``work``: one CPU, no plots shown,
+    no reports; starts AvaFrame's logger there."""
+    from avaframe.in3Utils import cfgUtils, logUtils
+
+    cfg_main = cfgUtils.getGeneralConfig()
+    cfg_main["MAIN"]["avalancheDir"] = str(work)
+    cfg_main["MAIN"]["nCPU"] = "1"
+    for flag in ("savePlot", "createReport", "ReportDir", "reportOneFile"):
+        cfg_main["FLAGS"][flag] = "False"
+    cfg_main["FLAGS"]["showPlot"] = "False"
+    logUtils.initiateLogger(str(work), log_name)
+    return cfg_main
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dem", type=Path, required=True)
@@ -49,7 +64,7 @@ def main(argv=None):
     from importlib.metadata import version
 
     from avaframe.com1DFA import com1DFA
-    from avaframe.in3Utils import cfgUtils, logUtils
+    from avaframe.in3Utils import cfgUtils
 
     t_import = time.perf_counter() - t_import
 
@@ -60,13 +75,7 @@ def main(argv=None):
     shutil.copyfile(args.dem, work / "Inputs" / "DEM.asc")
     shutil.copyfile(args.release, work / "Inputs" / "REL" / "release.asc")
 
-    cfg_main = cfgUtils.getGeneralConfig()
-    cfg_main["MAIN"]["avalancheDir"] = str(work)
-    cfg_main["MAIN"]["nCPU"] = "1"
-    for flag in ("savePlot", "createReport", "ReportDir", "reportOneFile"):
-        cfg_main["FLAGS"][flag] = "False"
-    cfg_main["FLAGS"]["showPlot"] = "False"
-    logUtils.initiateLogger(str(work), "avaframe_run")
+    cfg_main = main_config(work, "avaframe_run")
 
     cfg = cfgUtils.getModuleConfig(com1DFA, str(work), toPrint=False, onlyDefault=True)
     general = cfg["GENERAL"]
