@@ -39,6 +39,9 @@ AVAFRAME_VENV = Path(
 CASES = ("dam_break", "similarity", "energy_line", "flat_pile", "rotation")
 ANGLES = (0.0, 30.0, 45.0)
 DX = 5.0
+#: Below this (m, degrees or relative) an error counts as zero in the ratio:
+#: both models put the end point on the flat ground, z = 0 to round-off.
+ROUND_OFF = 1e-5
 
 #: The norms of each case, in table order.
 NORMS = {
@@ -396,8 +399,10 @@ def _ratio(dv, fv, norm):
         return "-"
     if norm == "footprint_csi":  # a score: compare the misses 1 - CSI
         dv, fv = 1 - dv, 1 - fv
+    if max(abs(dv), abs(fv)) < ROUND_OFF:
+        return "both 0"
     if fv == 0:
-        return "inf" if dv else "1"
+        return "inf"
     return f"{abs(dv) / abs(fv):.2f}"
 
 

@@ -69,6 +69,26 @@ def k0_for_shallow_water(K, theta_deg):
     return K * math.cos(math.radians(theta_deg)) ** 2
 
 
+def matched_spacing(n_ppk=20, kernel_radius=5.0):
+    """DIPM's ``d0`` for AvaFrame's particle density.
+
+    AvaFrame's ``MPPKR`` puts ``nPPK`` particles in a disc of radius
+    ``sphKernelRadius``; a hexagonal lattice has one column per
+    ``sqrt(3)/2 d0**2``. The same number of particles per area is
+    ``d0 = R sqrt(2 pi / (sqrt(3) nPPK))``: 2.13 m for the suite's
+    ``nPPK0 = 20``, ``R = 5 m`` (AvaFrame's dam-break and similarity
+    configurations list nPPK0 = 10|20|30; the middle one is used).
+
+    >>> round(matched_spacing(), 3)
+    2.133
+    """
+    return kernel_radius * math.sqrt(2 * math.pi / (math.sqrt(3) * n_ppk))
+
+
+#: Column spacing of every case: AvaFrame's particle density.
+D0 = matched_spacing()
+
+
 def matched_courant(c_max, d0, kernel_radius=5.0):
     """DIPM's ``courant`` for the step of AvaFrame's ``cMax``.
 
@@ -195,7 +215,7 @@ def run_dam_break(*, dx=5.0, d0=None, k0=None, courant=None, case=DAM_BREAK):
     c = case
     th = math.radians(c["theta_deg"])
     cos_t, tan_t = math.cos(th), math.tan(th)
-    d0 = dx / 2 if d0 is None else d0
+    d0 = D0 if d0 is None else d0
     k0 = k0_for_shallow_water(1.0, c["theta_deg"]) if k0 is None else k0
     courant = matched_courant(0.01, d0) if courant is None else courant
     grid = case_grid(c["extent"], dx, lambda x, y: dam_break_bed(x, c))
@@ -262,7 +282,7 @@ def run_similarity(*, dx=5.0, d0=None, k0=None, courant=None, case=SIMILARITY):
     c = case
     ze = math.radians(c["zeta_deg"])
     cos_z, tan_z = math.cos(ze), math.tan(ze)
-    d0 = dx / 2 if d0 is None else d0
+    d0 = D0 if d0 is None else d0
     k0 = k0_for_shallow_water(1.0, c["zeta_deg"]) if k0 is None else k0
     courant = matched_courant(0.02, d0) if courant is None else courant
     sol = SimilaritySolution(c["zeta_deg"], c["delta_deg"], c["H"], c["Lx"],
@@ -352,7 +372,7 @@ def run_energy_line(*, angle_deg=0.0, dx=5.0, d0=None, k0=0.0, chunk=0.1,
     defaults to AvaFrame's step (``cMax = 0.02``).
     """
     c = case
-    d0 = dx / 2 if d0 is None else d0
+    d0 = D0 if d0 is None else d0
     courant = matched_courant(0.02, d0) if courant is None else courant
     ca, sa = _rotation(angle_deg)
     xc = c["centre"]
@@ -459,7 +479,7 @@ def run_flat_pile(*, dx=5.0, d0=None, k0=1.0, report_inner=40.0, case=FLAT_PILE)
     the thickness change on the nodes within ``report_inner`` of the centre.
     """
     c = case
-    d0 = dx / 2 if d0 is None else d0
+    d0 = D0 if d0 is None else d0
     r_max = c["plateau"] + c["H0"] / c["slope"]
     grid = case_grid(c["extent"], dx, lambda x, y: np.zeros_like(x))
     x, y = lattice(-r_max, -r_max, r_max, r_max, d0)
