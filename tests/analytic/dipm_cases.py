@@ -80,7 +80,7 @@ def matched_spacing(n_ppk=20, kernel_radius=5.0):
     configurations list nPPK0 = 10|20|30; the middle one is used).
 
     >>> round(matched_spacing(), 3)
-    2.133
+    2.129
     """
     return kernel_radius * math.sqrt(2 * math.pi / (math.sqrt(3) * n_ppk))
 

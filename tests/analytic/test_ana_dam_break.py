@@ -37,6 +37,7 @@ x = 30 m at 5 s).
 import math
 
 import numpy as np
+import pytest
 from analytic_solutions import dam_break, dam_break_window_start, error_norms
 from dipm_cases import DAM_BREAK, run_dam_break
 
@@ -63,9 +64,19 @@ def one_cell_shift_errors(case=DAM_BREAK, dx=5.0):
     }
 
 
-def test_dam_break_matches_mangeney_within_one_cell():
-    res = run_dam_break()
-    bound = one_cell_shift_errors()
-    assert res["volume_error"] < 1e-12
-    for norm, limit in bound.items():
-        assert res[norm] <= limit, (norm, res[norm], limit)
+NORMS = ("h_l2_rel", "h_lmax_rel", "hu_l2_rel", "hu_lmax_rel")
+
+
+@pytest.fixture(scope="module")
+def dam_break_run():
+    return run_dam_break()
+
+
+def test_dam_break_conserves_volume(dam_break_run):
+    assert dam_break_run["volume_error"] < 1e-12
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_dam_break_matches_mangeney_within_one_cell(dam_break_run, norm):
+    limit = one_cell_shift_errors()[norm]
+    assert dam_break_run[norm] <= limit, (norm, dam_break_run[norm], limit)

@@ -30,6 +30,7 @@ by one 5 m cell along the slope (h: 0.116 L2, 0.127 Lmax; h u: 0.119,
 import math
 
 import numpy as np
+import pytest
 from analytic_solutions import SimilaritySolution, error_norms
 from dipm_cases import SIMILARITY, run_similarity
 
@@ -58,8 +59,15 @@ def one_cell_shift_errors(case=SIMILARITY, dx=5.0):
     return out
 
 
-def test_similarity_solution_within_one_cell():
-    res = run_similarity()
-    bound = one_cell_shift_errors()
-    for norm, limit in bound.items():
-        assert res[norm] <= limit, (norm, res[norm], limit)
+NORMS = ("h_l2_rel", "h_lmax_rel", "hu_l2_rel", "hu_lmax_rel")
+
+
+@pytest.fixture(scope="module")
+def similarity_run():
+    return run_similarity()
+
+
+@pytest.mark.parametrize("norm", NORMS)
+def test_similarity_solution_within_one_cell(similarity_run, norm):
+    limit = one_cell_shift_errors()[norm]
+    assert similarity_run[norm] <= limit, (norm, similarity_run[norm], limit)
