@@ -41,12 +41,14 @@ from landlab import RasterModelGrid
 from landlab_dipm import DepthIntegratedParticleMethod
 from landlab_dipm.kernels._config import GRAVITY
 from landlab_dipm.kernels.gravity import node_gradient
-from landlab_dipm.kernels.grid_fields import scatter_volume
+from landlab_dipm.kernels.grid_fields import scatter_footprints
 from landlab_dipm.kernels.interpolate import sample_bilinear
 from landlab_dipm.seeding import column_area, hex_lattice
 
 G = GRAVITY
 COULOMB_N = 1e-6
+#: The component's floor on column heights where it scatters them (m).
+H_MIN = 1e-3
 
 __all__ = [
     "k0_for_shallow_water",
@@ -165,14 +167,32 @@ def bed_velocity(vx, vy, gx, gy):
 
 
 def momentum_fields(dipm, grid, gx, gy):
-    """Node fields ``(h_v, h_v ux, h_v uy, h_v uz)`` by cloud-in-cell weights."""
+    """Node fields ``(h_v, h_v ux, h_v uy, h_v uz)`` as the component scatters.
+
+    The component spreads each column over the square of the area it covers
+    (:func:`~landlab_dipm.kernels.grid_fields.scatter_footprints`); the
+    momentum uses the same squares with the weights ``V u``. As that
+    function takes a volume and a height, the weights are made positive by
+    a constant ``C``: spreading ``V (u + C)`` over the side
+    ``sqrt(V (u + C) / (h (u + C)))`` (the column's own square) and
+    subtracting ``C`` times the depth leaves ``sum V u w``.
+    """
     p = dipm.particles
     geom = geometry(grid)
-    ux, uy, uz = bed_velocity(p.vx, p.vy, gx, gy)
-    out = [scatter_volume(p.x, p.y, p.volume, p.active, grid_geometry=geom)]
-    for comp in (ux, uy, uz):
-        out.append(scatter_volume(p.x, p.y, p.volume * comp, p.active,
-                                  grid_geometry=geom))  # fmt: skip
+    side = dipm.parameters["d_lim_ratio"] * dipm.spacing
+    h = np.maximum(p.h, H_MIN)
+
+    def spread(weight, height):
+        out = np.zeros(grid.number_of_nodes)
+        scatter_footprints(p.x, p.y, weight, height, p.active, grid_geometry=geom,
+                           depth=out, h_min=H_MIN, max_side=side)  # fmt: skip
+        return out
+
+    depth = spread(p.volume, h)
+    out = [depth]
+    for comp in bed_velocity(p.vx, p.vy, gx, gy):
+        c = 1.0 + float(np.max(np.abs(comp), initial=0.0))
+        out.append(spread(p.volume * (comp + c), h * (comp + c)) - c * depth)
     return out
 
 

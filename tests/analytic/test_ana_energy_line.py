@@ -12,7 +12,7 @@ for every column (``s`` its horizontal travel) and for the mass averages.
 The mass-averaged path stops where it meets the alpha line ``z0 - mu s``.
 Profile: 30 degree plane, a 60 m parabolic bend (continuous slope), flat
 ground beyond ``xi = 200 m``; 1 m released in ``20 <= xi <= 60``,
-``|y| <= 20``: the centre of mass (``z0 = 75.1 m``) reaches 188 m of travel,
+``|y| <= 20``: the centre of mass (``z0 = 75.2 m``) reaches 188 m of travel,
 28 m onto the flat.
 
 Norms: AvaFrame's four indicators (``getEnergyInfo``): runout errors in

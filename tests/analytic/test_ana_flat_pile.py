@@ -25,13 +25,14 @@ volume to round-off.
 import pytest
 from dipm_cases import run_flat_pile
 
-#: Measured on main at 6be3177 (horizontal-velocity formulation, k0 = 1):
-#: the outermost ring of the pile (h0 of a few cm, the flank's last column)
-#: is pushed out by its inner neighbours at up to 2.2 m/s and travels 8 m;
-#: the interior stays. The pair force on an edge column scales with the
-#: pair-mean weight over its own (V_i + V_j) / (2 V_i), large where the
-#: thickness falls to zero, and so exceeds mu g. Kept as a strict known
-#: failure until the formulation holds a gentle pile at rest.
+#: Measured at fccc2eb (along-bed formulation, d0 = 2.13 m, k0 = 1): the
+#: outermost ring of the pile (h0 of a few cm: the flank's last columns) is
+#: pushed out by its inner neighbours at up to 2.9 m/s and travels up to
+#: 10.6 m; the interior stays (test below). The pair force divided by the
+#: column's own weight carries the factor (V_i + V_j) / (2 V_i) of the
+#: pair-mean weight, unbounded as the column thins, so at the rim it
+#: exceeds mu g (with k0 = 0.25 the rim still moves 2.6 m). Kept as a strict
+#: known failure until the pair force holds a gentle pile at rest.
 EDGE_CREEP = pytest.mark.xfail(
     strict=True,
     reason="DIPM's pair force pushes the pile's thin rim past its friction",
