@@ -403,7 +403,7 @@ def _ratio(dv, fv, norm):
         return "both 0"
     if fv == 0:
         return "inf"
-    return f"{abs(dv) / abs(fv):.2f}"
+    return f"{abs(dv) / abs(fv):.3g}"
 
 
 def main(argv=None):
