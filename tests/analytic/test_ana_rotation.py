@@ -32,6 +32,9 @@ from dipm_cases import ENERGY_LINE, run_rotation
 
 ANGLES = (0.0, 30.0, 45.0)
 
+#: Three runs of the energy-line case: 13 s on an idle core, over 20 s loaded.
+pytestmark = pytest.mark.slow
+
 
 def outline_floor(peak, threshold=0.01):
     """``(A - B/2)/(A + B/2)`` of a footprint: the nearest-cell sampling floor."""
