@@ -26,8 +26,8 @@ step of length ``dt`` a column's kinetic energy falls behind its travel by
 ``a**2 dt**2 / 2`` (``a`` its along-bed acceleration). Summed, a run that
 accelerates for ``T1`` and stops over ``T2`` ends short by about half a
 step's travel at the peak speed in each phase; a step's travel is at most
-``courant d0``. So ``|runout_s_error| <= 2 courant d0`` (0.2 m at the
-matched courant 0.04 and d0 = 2.5 m), ``|runout_z_error| <= tan(30) *`` that
+``courant d0``. So ``|runout_s_error| <= 2 courant d0`` (0.2 m with
+AvaFrame's step, ``courant d0 = 0.1 m``), ``|runout_z_error| <= tan(30) *`` that
 (0 here: the end is on flat ground), the angle error the corresponding
 ``atan`` change, and the velocity-altitude errors at most ``(tan(30) + mu)
 2 courant d0`` (the altitude equivalent of that travel). The release is a
