@@ -22,24 +22,15 @@ speed (0.01 m/s), displacements below 1 mm, the grid thickness unchanged to
 volume to round-off.
 """
 
-import pytest
 from dipm_cases import run_flat_pile
 
-#: Measured at fccc2eb (along-bed formulation, d0 = 2.13 m, k0 = 1): the
-#: outermost ring of the pile (h0 of a few cm: the flank's last columns) is
-#: pushed out by its inner neighbours at up to 2.9 m/s and travels up to
-#: 10.6 m; the interior stays (test below). The pair force divided by the
-#: column's own weight carries the factor (V_i + V_j) / (2 V_i) of the
-#: pair-mean weight, unbounded as the column thins, so at the rim it
-#: exceeds mu g (with k0 = 0.25 the rim still moves 2.6 m). Kept as a strict
-#: known failure until the pair force holds a gentle pile at rest.
-EDGE_CREEP = pytest.mark.xfail(
-    strict=True,
-    reason="DIPM's pair force pushes the pile's thin rim past its friction",
-)
+#: Measured at fccc2eb (arithmetic pair-mean weight): the outermost ring
+#: (h0 of a few cm) was pushed out by its inner neighbours at up to 2.9 m/s
+#: and travelled up to 10.6 m, the pair force per unit weight carrying the
+#: unbounded factor (V_i + V_j) / (2 V_i). With the harmonic mean weight
+#: (the push at most twice eq. 3) the pile stays at rest.
 
 
-@EDGE_CREEP
 def test_gentle_pile_stays_at_rest():
     res = run_flat_pile()
     assert res["volume_error"] < 1e-12
