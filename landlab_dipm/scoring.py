@@ -30,6 +30,7 @@ from scipy import ndimage
 __all__ = [
     "ERROR_CLASSES",
     "NODATA_CLASS",
+    "PEER_SCORES",
     "Confusion",
     "confusion",
     "error_classes",
@@ -45,6 +46,10 @@ ERROR_CLASSES = {
     3: ("FN", "#2b83ba"),
     4: ("TN", "#f0f0f0"),
 }
+#: The scores r.avaflow reports (Mergili et al. 2017), in ``scores.json``
+#: beside the paper's accuracy index: :attr:`Confusion.csi`,
+#: :attr:`Confusion.hss`, :attr:`Confusion.d2pc`, :attr:`Confusion.foc`.
+PEER_SCORES = ("csi", "hss", "d2pc", "foc")
 #: Code of the nodes outside ``valid`` (no data) in :func:`error_classes`.
 NODATA_CLASS = 0
 
@@ -143,6 +148,52 @@ class Confusion:
         ) / (n * n)
         return _ratio(p_o - p_e, 1.0 - p_e)
 
+    @property
+    def csi(self):
+        """Critical success index ``TP / (TP + FP + FN)`` (0..1).
+
+        The paper's accuracy index divided by 100; r.avaflow's CSI (Mergili
+        et al. 2017).
+        """
+        return _ratio(self.tp, self.tp + self.fp + self.fn)
+
+    @property
+    def hss(self):
+        """Heidke skill score of the 2x2 table (r.avaflow's HSS).
+
+        ``2 (TP TN - FP FN) / ((TP + FN)(FN + TN) + (TP + FP)(FP + TN))``: 1 for
+        a perfect map, 0 for one no better than chance, negative for worse.
+        On a 2x2 table it equals Cohen's kappa. It counts TN, so it grows
+        with the unaffected box around the landslide.
+        """
+        den = (self.tp + self.fn) * (self.fn + self.tn) + (self.tp + self.fp) * (
+            self.fp + self.tn
+        )
+        return _ratio(2.0 * (self.tp * self.tn - self.fp * self.fn), den)
+
+    @property
+    def d2pc(self):
+        """Distance to perfect classification (r.avaflow's D2PC), 0..sqrt(2).
+
+        ``sqrt((1 - rTP)**2 + rFP**2)`` with the true positive rate
+        ``rTP = TP / (TP + FN)`` and the false positive rate
+        ``rFP = FP / (FP + TN)``: the distance of the run's point from the
+        perfect corner (0, 1) of ROC space; 0 is perfect. NaN without
+        observed or without unobserved cells.
+        """
+        rtp = _ratio(self.tp, self.tp + self.fn)
+        rfp = _ratio(self.fp, self.fp + self.tn)
+        return math.hypot(1.0 - rtp, rfp)
+
+    @property
+    def foc(self):
+        """Factor of conservativeness ``(TP + FP) / (TP + FN)`` (r.avaflow's FoC).
+
+        The simulated affected area over the observed one: above 1 the model
+        overestimates the area (conservative), below 1 it underestimates it.
+        """
+        return _ratio(self.tp + self.fp, self.tp + self.fn)
+
     def as_dict(self):
         """The counts and scores as plain Python values, NaN as ``None``.
 
@@ -150,7 +201,7 @@ class Confusion:
         -------
         dict
             Keys ``tp, fp, fn, tn, accuracy_index, precision, recall, f1,
-            kappa``.
+            kappa, csi, hss, d2pc, foc``.
 
         Examples
         --------
@@ -163,6 +214,10 @@ class Confusion:
             "recall": self.recall,
             "f1": self.f1,
             "kappa": self.cohen_kappa,
+            "csi": self.csi,
+            "hss": self.hss,
+            "d2pc": self.d2pc,
+            "foc": self.foc,
         }
         out = {k: int(getattr(self, k)) for k in ("tp", "fp", "fn", "tn")}
         out.update({k: _none_if_nan(float(v)) for k, v in scores.items()})
@@ -340,6 +395,7 @@ def per_failure_scores(
     dx,
     elevation=None,
     valid=None,
+    along_path=False,
 ):
     """Scores of every failure (source polygon) taken on its own.
 
@@ -378,6 +434,12 @@ def per_failure_scores(
         otherwise they are ``None``.
     valid : array_like of bool, optional
         Nodes to count (those with an elevation); all by default.
+    along_path : bool, optional
+        With ``elevation``, also report the runouts along the flow path
+        (:func:`~landlab_dipm.flowpath.runout_along_path`, AIMEC's runout
+        ``s``), both measured on the corridor ``M_k ∪ O_k``:
+        ``simulated_runout_path_m, observed_runout_path_m,
+        runout_path_error_m`` (simulated minus observed).
 
     Returns
     -------
@@ -456,6 +518,8 @@ def per_failure_scores(
                 runs[key] = _none_if_nan(
                     runout_length(zone, source, elevation, geometry)
                 )
+        if elevation is not None and along_path:
+            runs.update(_path_runouts(sim_k, obs_k, source, elevation, geometry))
         scores.append(
             {
                 "failure_id": int(k),
@@ -474,7 +538,29 @@ def per_failure_scores(
                 "shares_zone_with": [int(j) for j in partners if j >= 0 and j != k],
             }
         )
+        if "simulated_runout_path_m" in runs:
+            scores[-1]["runout_path_error_m"] = _difference(
+                runs["simulated_runout_path_m"], runs["observed_runout_path_m"]
+            )
     return scores
+
+
+def _path_runouts(sim_k, obs_k, source, elevation, geometry):
+    """Simulated and observed runouts of one failure along its flow path."""
+    from .flowpath import runout_along_path
+
+    n = elevation.size
+    masks = {}
+    for key, nodes in (("sim", sim_k), ("obs", obs_k), ("src", source)):
+        masks[key] = np.zeros(n, dtype=bool)
+        masks[key][nodes] = True
+    corridor = masks["sim"] | masks["obs"]
+    return {
+        f"{name}_runout_path_m": _none_if_nan(
+            runout_along_path(masks[key], corridor, masks["src"], elevation, geometry)
+        )
+        for name, key in (("simulated", "sim"), ("observed", "obs"))
+    }
 
 
 def score_summary(confusion, per_failure, parameters, area_name):
@@ -496,8 +582,8 @@ def score_summary(confusion, per_failure, parameters, area_name):
     -------
     dict
         ``{"area", "parameters", "confusion": {"tp", "fp", "fn", "tn"},
-        "accuracy_index", "precision", "recall", "f1", "kappa",
-        "per_failure"}`` in plain Python values, NaN as ``None``.
+        "accuracy_index", "precision", "recall", "f1", "kappa", "csi", "hss",
+        "d2pc", "foc", "per_failure"}`` in plain Python values, NaN as ``None``.
 
     Examples
     --------
@@ -516,5 +602,6 @@ def score_summary(confusion, per_failure, parameters, area_name):
             k: table[k]
             for k in ("accuracy_index", "precision", "recall", "f1", "kappa")
         },
+        **{k: table[k] for k in PEER_SCORES},
         "per_failure": _jsonable(list(per_failure)),
     }

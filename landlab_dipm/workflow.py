@@ -171,6 +171,7 @@ def score(area, dipm, parameters):
         dx=area.geo.dx,
         elevation=z,
         valid=valid,
+        along_path=True,
     )
     named = {
         "manning_n": parameters["manning_n"],

@@ -98,6 +98,10 @@ def test_as_dict_plain_types():
         "recall",
         "f1",
         "kappa",
+        "csi",
+        "hss",
+        "d2pc",
+        "foc",
     ]
     assert all(type(d[k]) is int for k in ("tp", "fp", "fn", "tn"))
     assert all(type(d[k]) is float for k in list(d)[4:])
@@ -276,6 +280,10 @@ def test_score_summary_contract():
         "recall",
         "f1",
         "kappa",
+        "csi",
+        "hss",
+        "d2pc",
+        "foc",
         "per_failure",
     ]
     assert s["area"] == "tomisato"
