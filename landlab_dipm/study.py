@@ -58,6 +58,7 @@ __all__ = [
     "local_cluster",
     "numba_threads",
     "parse_values",
+    "point_inputs",
     "refine_search",
     "refine_steps",
     "study_area",
@@ -325,20 +326,29 @@ class ParameterGrid:
 
     def run_inputs(self, index):
         """``(params, effect_specs)`` of the run at ``index``."""
-        make_effect, _ = _effect_tools()
-        params, by_effect = {}, {}
-        for name, value in self.point(index).items():
-            ename, dot, param = name.partition(".")
-            if dot:
-                by_effect.setdefault(ename, {})[param] = value
-            else:
-                params[name] = value
-        specs = []
-        for spec in self.effects:
-            effect = make_effect(spec)
-            overrides = by_effect.get(effect.name)
-            specs.append(_with_params(effect, overrides) if overrides else spec)
-        return params, tuple(specs)
+        return point_inputs(self.point(index), self.effects)
+
+
+def point_inputs(point, effects):
+    """``(params, effect_specs)`` of a run at ``point``.
+
+    ``point`` maps model parameters and effect parameters ``NAME.PARAM`` to
+    values; the effect parameters replace those of ``effects`` (specs).
+    """
+    make_effect, _ = _effect_tools()
+    params, by_effect = {}, {}
+    for name, value in point.items():
+        ename, dot, param = name.partition(".")
+        if dot:
+            by_effect.setdefault(ename, {})[param] = value
+        else:
+            params[name] = value
+    specs = []
+    for spec in effects:
+        effect = make_effect(spec)
+        overrides = by_effect.get(effect.name)
+        specs.append(_with_params(effect, overrides) if overrides else spec)
+    return params, tuple(specs)
 
 
 # ----------------------------------------------------------------- areas
@@ -421,7 +431,15 @@ def _load(path, allow_outside, stamp):
     return load_area(path, allow_outside=allow_outside)
 
 
-def evaluate(area_path, params, effects_specs=(), *, allow_outside=False, threads=None):
+def evaluate(
+    area_path,
+    params,
+    effects_specs=(),
+    *,
+    allow_outside=False,
+    threads=None,
+    masks=False,
+):
     """One run: load the area, simulate, score. Writes nothing.
 
     The loaded area is kept per process (a few areas, keyed by path and the
@@ -441,6 +459,9 @@ def evaluate(area_path, params, effects_specs=(), *, allow_outside=False, thread
     threads : int, optional
         Numba threads for this run (1 on a cluster worker, where every core
         runs a task); all by default. Results do not depend on it.
+    masks : bool, optional
+        Also return the cells the run reached and deposited on, packed
+        (:func:`~landlab_dipm.masks.run_masks`), for probability maps.
 
     Returns
     -------
@@ -448,7 +469,7 @@ def evaluate(area_path, params, effects_specs=(), *, allow_outside=False, thread
         ``tp, fp, fn, tn, accuracy_index, precision, recall, f1, kappa``, the
         run's ``parameters`` (all of them, resolved), ``simulated_time_s``,
         ``steps``, ``at_rest`` and ``run_time_s`` (wall clock, the only value
-        that changes from run to run).
+        that changes from run to run); with ``masks``, ``masks`` too.
     """
     from .effects.registry import make_effect
     from .workflow import model_parameters, score, simulate
@@ -463,7 +484,7 @@ def evaluate(area_path, params, effects_specs=(), *, allow_outside=False, thread
     summary, _ = score(area, dipm, p)
     if summary is None:
         raise ValueError(f"{area.name}: no observed area to score against")
-    return {
+    out = {
         **summary["confusion"],
         **{k: summary[k] for k in ("accuracy_index", "precision", "recall", "f1")},
         "kappa": summary["kappa"],
@@ -471,8 +492,13 @@ def evaluate(area_path, params, effects_specs=(), *, allow_outside=False, thread
         "simulated_time_s": float(dipm.time),
         "steps": int(dipm.n_steps),
         "at_rest": bool(dipm.at_rest),
-        "run_time_s": time.perf_counter() - t0,
     }
+    if masks:
+        from .masks import run_masks
+
+        out["masks"] = run_masks(area, dipm)
+    out["run_time_s"] = time.perf_counter() - t0
+    return out
 
 
 @dataclass(frozen=True)
@@ -486,14 +512,15 @@ class Run:
     key: str
 
 
-def iter_results(runs, *, client=None, threads=None):
+def iter_results(runs, *, client=None, threads=None, masks=False):
     """Run ``runs`` and yield ``(run, result)`` as each finishes.
 
     Serially in this process without ``client``; else as tasks of the
     ``dask.distributed`` client, in the order they finish (each task uses
     one numba thread unless ``threads`` says otherwise). Runs of one key are
     run once. If a run fails, the remaining tasks are cancelled and the
-    error is raised.
+    error is raised. With ``masks``, results carry the run's masks
+    (:func:`evaluate`).
     """
     runs = list({run.key: run for run in runs}.values())
     if client is None:
@@ -506,6 +533,7 @@ def iter_results(runs, *, client=None, threads=None):
                     run.effects,
                     allow_outside=run.area.allow_outside,
                     threads=threads,
+                    masks=masks,
                 ),
             )
         return
@@ -521,7 +549,8 @@ def iter_results(runs, *, client=None, threads=None):
             run.effects,
             allow_outside=run.area.allow_outside,
             threads=1 if threads is None else threads,
-            key=f"dipm-evaluate-{run.key}",
+            masks=masks,
+            key=f"dipm-evaluate{'-masks' if masks else ''}-{run.key}",
         )
         by_key[fut.key] = run
         futures.append(fut)
@@ -789,6 +818,12 @@ class Sweep:
         Run on this cluster; serially in this process without one.
     threads : int, optional
         Numba threads of each run (see :func:`evaluate`).
+    masks : bool, optional
+        Keep every run's reached and deposit masks (for probability maps,
+        :mod:`landlab_dipm.probability`): a cached run without them is run
+        again, with them.
+    subfolder : str, optional
+        Without ``out_dir``, outputs go to ``outputs/<area>/<subfolder>/``.
 
     Attributes
     ----------
@@ -800,7 +835,17 @@ class Sweep:
         Runs found in the cache and runs computed.
     """
 
-    def __init__(self, areas, grid, *, out_dir=None, client=None, threads=None):
+    def __init__(
+        self,
+        areas,
+        grid,
+        *,
+        out_dir=None,
+        client=None,
+        threads=None,
+        masks=False,
+        subfolder="sweep",
+    ):
         names = [a.name for a in areas]
         if not names:
             raise ValueError("no area to sweep")
@@ -813,6 +858,8 @@ class Sweep:
         self.out_dir = None if out_dir is None else Path(out_dir)
         self.client = client
         self.threads = threads
+        self.masks = bool(masks)
+        self.subfolder = subfolder
         self.results = {a.name: {} for a in self.areas}
         self.keys = {a.name: {} for a in self.areas}
         self.caches = {a.name: RunCache(self.folder(a.name) / "cache") for a in areas}
@@ -837,7 +884,7 @@ class Sweep:
     def folder(self, name):
         """Output folder of an area (or of ``"joint"``)."""
         if self.out_dir is None:
-            return Path("outputs") / name / "sweep"
+            return Path("outputs") / name / self.subfolder
         return self.out_dir / name
 
     def runs(self, indices=None, areas=None):
@@ -853,9 +900,15 @@ class Sweep:
                 out.append(Run(area, tuple(index), params, effects, key))
         return out
 
+    def _cached(self, run):
+        result = self.caches[run.area.name].get(run.key)
+        if result is None or (self.masks and "masks" not in result):
+            return None
+        return result
+
     def missing(self, runs):
         """The runs of ``runs`` that are not in the cache."""
-        return [r for r in runs if self.caches[r.area.name].get(r.key) is None]
+        return [r for r in runs if self._cached(r) is None]
 
     def iter_runs(self, runs):
         """Yield ``(run, result, cached)``: cached runs first, then as runs finish.
@@ -865,7 +918,7 @@ class Sweep:
         """
         todo = []
         for run in runs:
-            result = self.caches[run.area.name].get(run.key)
+            result = self._cached(run)
             if result is None:
                 todo.append(run)
                 continue
@@ -876,7 +929,9 @@ class Sweep:
         by_key = {}
         for run in todo:
             by_key.setdefault(run.key, []).append(run)
-        for run, result in iter_results(todo, client=self.client, threads=self.threads):
+        for run, result in iter_results(
+            todo, client=self.client, threads=self.threads, masks=self.masks
+        ):
             for same in by_key[run.key]:
                 self.caches[same.area.name].put(
                     same.key,
@@ -986,9 +1041,46 @@ class Sweep:
         out["version"] = __version__
         return out
 
-    def write(self, margin=2.0, *, search_counts=None):
+    def best_index(self, name):
+        """Index of an area's best run (ties: the first in grid order)."""
+        rows = self._table(name)
+        acc = np.array([_accuracy(r) for _, _, r in rows])
+        if not rows or not np.isfinite(acc).any():
+            raise ValueError(f"{name}: no scored run")
+        return rows[int(np.nanargmax(acc))][0]
+
+    def write_best(self, name, out_dir=None, *, progress=None):
+        """Run an area's best point again and write its full output folder.
+
+        The folder :func:`~landlab_dipm.workflow.run_area` writes (rasters,
+        GeoPackage, ``scores.json``, ``map.png``, ``manifest.json``), by
+        default ``<area folder>/best``. Returns the
+        :class:`~landlab_dipm.workflow.RunResult`.
+        """
+        from .workflow import run_area
+
+        make_effect, _ = _effect_tools()
+        area = next(a for a in self.areas if a.name == name)
+        params, specs = self.grid.run_inputs(self.best_index(name))
+        out_dir = self.folder(name) / "best" if out_dir is None else Path(out_dir)
+        return run_area(
+            area.path,
+            out_dir=out_dir,
+            effects=[make_effect(s) for s in specs],
+            progress=progress,
+            allow_outside=area.allow_outside,
+            **params,
+        )
+
+    def csv_text(self, name):
+        """The ``sweep.csv`` table of an area, as text."""
+        return self._csv(name)
+
+    def write(self, margin=2.0, *, search_counts=None, extra=None):
         """Write ``sweep.csv``, ``sweep.png`` and ``calibration.json`` per area
-        (and ``joint/`` with several areas). Returns ``{name: calibration}``."""
+        (and ``joint/`` with several areas). Returns ``{name: calibration}``.
+
+        ``extra`` (``{name: dict}``) adds keys to an area's calibration."""
         from .io import atomic_path
 
         out = {}
@@ -1005,6 +1097,7 @@ class Sweep:
                     "runs": search_counts.get(name, cal["runs"]),
                     "grid_size": self.grid.size,
                 }
+            cal.update((extra or {}).get(name, {}))
             text = self._csv_joint() if name == "joint" else self._csv(name)
             with atomic_path(folder / "sweep.csv") as tmp:
                 Path(tmp).write_text(text)

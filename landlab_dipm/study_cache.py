@@ -44,6 +44,7 @@ CACHE_FORMAT = 1
 NOT_RUN_CODE = (
     "study.py",
     "study_cache.py",
+    "probability.py",
     "plotting.py",
     "postprocess.py",
     "verification.py",

@@ -5,6 +5,9 @@
         --critical-angle 2:12:6 --scheduler tcp://10.0.0.5:8786
     python pipelines/sweep_area.py horonai --effect water_uptake \\
         --effect-param water_uptake.reduction=0:0.8:5 --search
+    python pipelines/sweep_area.py tomisato --search --probability --best
+    python pipelines/sweep_area.py tomisato \\
+        --ensemble manning_n=0.05:0.2,critical_angle_deg=4:10 --runs 32
 
 Ranges are lo:hi:count (count values, linear, both ends included) or a comma
 list. Runs go to an embedded dask LocalCluster (one single-threaded worker
@@ -14,6 +17,15 @@ and a repeated one runs nothing new. Per area, <out>/<area>/ (default
 outputs/<area>/sweep/) gets sweep.csv, sweep.png (accuracy heat map, best
 starred) and calibration.json (best point, near-best ranges); with several
 areas, joint/ gets the same for the mean accuracy.
+
+--probability adds <out>/<area>/probability/: the fraction of the near-best
+runs (within --margin of the best) that reach each cell and that deposit on
+it (reach_probability.tif, deposit_probability.tif, with .qml styles) and
+probability.json (the runs, AUROC against the observed area). --ensemble
+runs --runs parameter sets drawn by a Latin hypercube (--seed) over the
+ranges instead of a grid, in <out>/<area>/ (default outputs/<area>/ensemble/):
+ensemble.csv and the probability maps of all its runs. --best writes the
+best run's full output folder (as run_area.py does) to <out>/<area>/best/.
 """
 
 import argparse
@@ -63,13 +75,13 @@ def parse_args(argv):
     )
     ap.add_argument(
         "--manning-n",
-        default="0.03:0.3:8",
+        default=None,
         metavar="RANGE",
         help="Manning's n values (default 0.03:0.3:8)",
     )
     ap.add_argument(
         "--critical-angle",
-        default="2:12:6",
+        default=None,
         metavar="RANGE",
         help="critical deposition angle i_cr values, degrees (default 2:12:6)",
     )
@@ -116,6 +128,31 @@ def parse_args(argv):
         help="calibrate by successive refinement instead of the whole grid",
     )
     ap.add_argument(
+        "--probability",
+        action="store_true",
+        help="probability maps of the near-best runs in <out>/<area>/probability/",
+    )
+    ap.add_argument(
+        "--ensemble",
+        metavar="NAME=LO:HI,...",
+        help="a Latin-hypercube ensemble over these ranges instead of a grid "
+        "(with its probability maps), e.g. manning_n=0.05:0.2,critical_angle_deg=4:10",
+    )
+    ap.add_argument(
+        "--runs", type=int, default=32, help="runs of --ensemble (default 32)"
+    )
+    ap.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help="seed of the --ensemble design (default 20)",
+    )
+    ap.add_argument(
+        "--best",
+        action="store_true",
+        help="write the best run's full output folder to <out>/<area>/best/",
+    )
+    ap.add_argument(
         "--allow-outside",
         action="store_true",
         help="let area.toml name files outside the area folder",
@@ -126,6 +163,18 @@ def parse_args(argv):
         ap.error("--threads must be at least 1")
     if not args.margin >= 0:
         ap.error("--margin must be >= 0")
+    if args.ensemble is None:
+        for option, value in (("--runs", args.runs != 32), ("--seed", args.seed)):
+            if value:
+                ap.error(f"{option} needs --ensemble")
+    else:
+        drop = [o for o in RANGE_OPTIONS[:2] if getattr(args, o[2:].replace("-", "_"))]
+        drop += ["--effect-param"] * bool(args.effect_param)
+        drop += ["--search"] * args.search
+        if drop:
+            ap.error("--ensemble samples its own ranges: drop " + ", ".join(drop))
+        if args.runs < 1:
+            ap.error("--runs must be at least 1")
     return args
 
 
@@ -139,30 +188,69 @@ def effect_ranges(items):
     return out
 
 
+def _design(args):
+    from landlab_dipm.probability import DEFAULT_SEED, EnsembleDesign
+    from landlab_dipm.study import DEFAULT_RANGES, ParameterGrid
+
+    if args.ensemble is not None:
+        seed = DEFAULT_SEED if args.seed is None else args.seed
+        return EnsembleDesign.from_ranges(
+            args.ensemble, args.runs, seed=seed, effects=args.effect
+        )
+    return ParameterGrid.from_ranges(
+        {
+            "manning_n": args.manning_n or DEFAULT_RANGES["manning_n"],
+            "critical_angle_deg": args.critical_angle
+            or DEFAULT_RANGES["critical_angle_deg"],
+        },
+        effects=args.effect,
+        effect_params=effect_ranges(args.effect_param),
+    )
+
+
+def _check_targets(sweep, args):
+    """Output folders that exist as files stop the command before any run."""
+    names = ["probability"] * (args.probability or args.ensemble is not None)
+    names += ["best"] * args.best
+    for area in sweep.areas:
+        for path in [sweep.folder(area.name)] + [
+            sweep.folder(area.name) / n for n in names
+        ]:
+            if path.exists() and not path.is_dir():
+                raise ValueError(f"{path}: exists and is not a folder")
+
+
 def main(argv=None):
     args = parse_args(argv)
     from landlab_dipm.cli import start_client
-    from landlab_dipm.study import ParameterGrid, Sweep, study_area
+    from landlab_dipm.probability import write_sweep_probability
+    from landlab_dipm.study import Sweep, study_area
 
+    ensemble = args.ensemble is not None
     try:
-        grid = ParameterGrid.from_ranges(
-            {"manning_n": args.manning_n, "critical_angle_deg": args.critical_angle},
-            effects=args.effect,
-            effect_params=effect_ranges(args.effect_param),
-        )
+        grid = _design(args)
         areas = [
             study_area(
                 a, samples_dir=ROOT / "data_samples", allow_outside=args.allow_outside
             )
             for a in args.areas
         ]
-        sweep = Sweep(areas, grid, out_dir=args.out, threads=args.threads)
+        sweep = Sweep(
+            areas,
+            grid,
+            out_dir=args.out,
+            threads=args.threads,
+            masks=args.probability or ensemble,
+            subfolder="ensemble" if ensemble else "sweep",
+        )
+        _check_targets(sweep, args)
     except (ValueError, TypeError, OSError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
 
     def progress(it, total):
-        return tqdm(it, total=total, unit="run", desc="sweep", disable=args.quiet)
+        desc = "ensemble" if ensemble else "sweep"
+        return tqdm(it, total=total, unit="run", desc=desc, disable=args.quiet)
 
     t0 = time.perf_counter()
     counts = None
@@ -189,30 +277,74 @@ def main(argv=None):
             print(f"{PROG}: error: {exc} (see --scheduler logs)", file=sys.stderr)
             return 1
     elapsed = time.perf_counter() - t0
-    cals = sweep.write(args.margin, search_counts=counts)
     where = "serially" if args.serial else (args.scheduler or "on the local cluster")
     if not sweep.ran:
         where = "nothing new to run"
     print(f"{sweep.cached} cached, {sweep.ran} run ({where}, {elapsed:.1f} s)")
+    probability = {}
+    if args.probability or ensemble:
+        probability = write_sweep_probability(
+            sweep, args.margin, near_best=not ensemble
+        )
+    if ensemble:
+        from landlab_dipm.io import atomic_path
+
+        for area in areas:
+            with atomic_path(sweep.folder(area.name) / "ensemble.csv") as tmp:
+                Path(tmp).write_text(sweep.csv_text(area.name))
+        cals = {}
+    else:
+        extra = {
+            name: {"probability": _probability_entry(p)}
+            for name, p in probability.items()
+        }
+        cals = sweep.write(args.margin, search_counts=counts, extra=extra)
     for name, cal in cals.items():
-        b, r = cal["best"], cal["near_best_ranges"]
-        extra = "".join(
-            f", {k} = {v:.3g}"
-            for k, v in b.items()
-            if k not in ("manning_n", "critical_angle_deg", "accuracy_index")
-        )
-        runs = f"{cal['runs']} of {cal['grid_size']} points run"
-        if "search" in cal:
-            runs = f"search: {cal['search']['runs']} of {cal['grid_size']} points"
+        _print_calibration(name, cal, sweep)
+    for name, p in probability.items():
+        auc = (p["auroc"] or {}).get("reached")
+        auc = "no observed area" if auc is None else f"AUROC {auc:.3f}"
         print(
-            f"{name}: best {b['accuracy_index']:.1f} % at n = {b['manning_n']:.3g}, "
-            f"i_cr = {b['critical_angle_deg']:.3g} deg{extra} ({runs}); within "
-            f"{r['margin']:g} points: n {r['manning_n'][0]:.3g}-"
-            f"{r['manning_n'][1]:.3g}, i_cr {r['critical_angle_deg'][0]:.3g}-"
-            f"{r['critical_angle_deg'][1]:.3g} deg"
+            f"{name}: probability of {p['runs']} runs ({auc}); "
+            f"reached by any {p['cells']['reached_by_any']} cells, by all "
+            f"{p['cells']['reached_by_all']}"
         )
-        print(f"  {sweep.folder(name)}/")
+        print(f"  {sweep.folder(name) / 'probability'}/")
+    if args.best:
+        for area in areas:
+            res = sweep.write_best(area.name)
+            acc = (res.summary or {}).get("accuracy_index")
+            print(f"{area.name}: best run ({acc:.1f} %) written to {res.out_dir}/")
     return 0
+
+
+def _probability_entry(p):
+    return {
+        "folder": "probability",
+        "runs": p["runs"],
+        "auroc": p["auroc"],
+        "set": p["set"]["method"],
+    }
+
+
+def _print_calibration(name, cal, sweep):
+    b, r = cal["best"], cal["near_best_ranges"]
+    extra = "".join(
+        f", {k} = {v:.3g}"
+        for k, v in b.items()
+        if k not in ("manning_n", "critical_angle_deg", "accuracy_index")
+    )
+    runs = f"{cal['runs']} of {cal['grid_size']} points run"
+    if "search" in cal:
+        runs = f"search: {cal['search']['runs']} of {cal['grid_size']} points"
+    print(
+        f"{name}: best {b['accuracy_index']:.1f} % at n = {b['manning_n']:.3g}, "
+        f"i_cr = {b['critical_angle_deg']:.3g} deg{extra} ({runs}); within "
+        f"{r['margin']:g} points: n {r['manning_n'][0]:.3g}-"
+        f"{r['manning_n'][1]:.3g}, i_cr {r['critical_angle_deg'][0]:.3g}-"
+        f"{r['critical_angle_deg'][1]:.3g} deg"
+    )
+    print(f"  {sweep.folder(name)}/")
 
 
 if __name__ == "__main__":
