@@ -16,6 +16,7 @@ import numpy as np
 
 from .component import DepthIntegratedParticleMethod
 from .io import OutputFolder, load_area, write_geopackage, write_geotiff, write_qml
+from .io.styles import nice_maximum, write_ramp_qml
 from .io.writers import atomic_path
 from .manifest import build_manifest, sha256_file, utc_now
 from .plotting import plot_error_classes, plot_runout_map
@@ -186,24 +187,32 @@ def score(area, dipm, parameters):
     return summary, error_classes(sim, obs, valid=valid)
 
 
+#: The quantity rasters of a run: file -> (field, dtype, no-data, band
+#: description, units, Matplotlib colour map of the .qml ramp).
 _RASTERS = {
     "max_flow_depth.tif": (
         "landslide__max_flow_depth",
         "float32",
         -9999.0,
         "maximum flow depth (m)",
+        "m",
+        "Blues",
     ),
     "max_speed.tif": (
         "landslide__max_speed",
         "float32",
         -9999.0,
         "maximum speed (m/s)",
+        "m/s",
+        "magma_r",
     ),
     "deposit_thickness.tif": (
         "landslide__deposit_thickness",
         "float32",
         -9999.0,
         "deposit thickness (m)",
+        "m",
+        "YlOrBr",
     ),
 }
 
@@ -223,10 +232,24 @@ def write_outputs(
     valid = np.isfinite(at["topographic__elevation"])
     with OutputFolder(out_dir) as tmp:
         tmp = Path(tmp)
-        for fname, (field_name, dtype, nodata, desc) in _RASTERS.items():
+        for fname, (field_name, dtype, nodata, desc, units, cmap) in _RASTERS.items():
             values = np.where(valid, at[field_name], nodata)
             write_geotiff(
-                tmp / fname, values, geo, dtype=dtype, nodata=nodata, description=desc
+                tmp / fname,
+                values,
+                geo,
+                dtype=dtype,
+                nodata=nodata,
+                description=desc,
+                units=units,
+                cog=True,
+            )
+            top = np.nanmax(np.where(valid, at[field_name], np.nan), initial=0.0)
+            write_ramp_qml(
+                (tmp / fname).with_suffix(".qml"),
+                maximum=nice_maximum(top),
+                units=units,
+                cmap=cmap,
             )
         aff = np.where(valid, simulated.astype(np.uint8), 255).astype(np.uint8)
         write_geotiff(
@@ -237,6 +260,8 @@ def write_outputs(
             nodata=255,
             colormap={0: (255, 255, 255, 0), 1: (230, 120, 20, 255)},
             description="simulated affected area (1)",
+            units="1",
+            cog=True,
         )
         write_qml(
             tmp / "affected.qml",
@@ -263,6 +288,8 @@ def write_outputs(
                 nodata=0,
                 colormap=cmap,
                 description="1 TP, 2 FP, 3 FN, 4 TN",
+                units="class",
+                cog=True,
             )
             write_qml(
                 tmp / "error_classes.qml",

@@ -116,8 +116,25 @@ class Checker:
             info["renderer"] = renderer.type()
             if not ok:
                 self.fail(qml.name, f"loadNamedStyle failed: {msg}")
+            elif renderer.type() == "singlebandpseudocolor":
+                shader = renderer.shader().rasterShaderFunction()
+                items = [
+                    {"value": i.value, "color": i.color.name(), "label": i.label}
+                    for i in shader.colorRampItemList()
+                ]
+                info["ramp"] = items
+                transparent = layer.renderer().rasterTransparency()
+                info["zero_transparent"] = bool(
+                    transparent is not None and transparent.alphaValue(0.0) == 0
+                )
+                if not items or not all(i["label"] for i in items):
+                    self.fail(qml.name, "the colour ramp has no labels")
             elif renderer.type() != "paletted":
-                self.fail(qml.name, f"renderer is {renderer.type()!r}, not 'paletted'")
+                self.fail(
+                    qml.name,
+                    f"renderer is {renderer.type()!r}, not 'paletted' "
+                    "or 'singlebandpseudocolor'",
+                )
             else:
                 classes = [
                     {"value": c.value, "color": c.color.name(), "label": c.label}

@@ -112,6 +112,16 @@ def test_outputs_open_style_and_render_in_qgis(run):
     for name in ("error_classes.tif", "affected.tif"):
         info = summary["rasters"][name]
         assert info["style"]["ok"] and info["renderer"] == "paletted", name
+    for name, units in (
+        ("max_flow_depth.tif", "m"),
+        ("max_speed.tif", "m/s"),
+        ("deposit_thickness.tif", "m"),
+    ):
+        info = summary["rasters"][name]
+        assert info["style"]["ok"], name
+        assert info["renderer"] == "singlebandpseudocolor", name
+        assert info["zero_transparent"], name
+        assert all(i["label"].endswith(f" {units}") for i in info["ramp"]), name
     labels = [c["label"] for c in summary["rasters"]["error_classes.tif"]["classes"]]
     assert labels == ["TP", "FP", "FN", "TN"]
     assert {"failures", "particle_tracks", "observed"} <= set(summary["vectors"])

@@ -157,12 +157,21 @@ def write_geotiff(
     nodata=None,
     colormap=None,
     description=None,
+    units=None,
+    cog=False,
 ):
     """Write values at node as a GeoTIFF on the DEM grid, atomically.
 
     Deflate-compressed, tiled (256 x 256, smaller multiples of 16 for small
     rasters), internal overviews (2, 4, 8 as far as the size allows; nearest for
     integer rasters, average for floats), the DEM's CRS and transform.
+
+    With ``cog=True`` the file is a Cloud Optimized GeoTIFF written by GDAL's
+    COG driver: square tiles (256, or one tile of a multiple of 16 for a
+    small raster), the overviews GDAL chooses (halving until the raster fits
+    a tile; nearest or average as above), the image data after the headers,
+    as ``rio_cogeo.cogeo.cog_validate`` and GDAL's
+    ``validate_cloud_optimized_geotiff.py`` require.
 
     Parameters
     ----------
@@ -182,6 +191,11 @@ def write_geotiff(
         reads back as 255): give transparency in a .qml (:func:`write_qml`).
     description : str, optional
         Band description.
+    units : str, optional
+        Band units (GDAL's unit type, e.g. ``"m"``, ``"m/s"``), shown by QGIS
+        and ``gdalinfo``.
+    cog : bool, optional
+        Write a Cloud Optimized GeoTIFF (GDAL's COG driver).
 
     Returns
     -------
@@ -232,6 +246,16 @@ def write_geotiff(
         "blockysize": _block(geo.nrows),
     }
     factors = [f for f in _OVERVIEWS if f <= min(geo.nrows, geo.ncols)]
+    resampling = Resampling.nearest if integer else Resampling.average
+    if cog:
+        for key in ("tiled", "blockxsize", "blockysize"):
+            del profile[key]
+        profile.update(
+            driver="COG",
+            blocksize=_block(max(geo.nrows, geo.ncols)),
+            overview_resampling=resampling.name,
+        )
+        factors = []  # the COG driver makes its own
     with atomic_path(path) as tmp:
         with rasterio.open(tmp, "w", **profile) as dst:
             dst.write(band, 1)
@@ -239,8 +263,9 @@ def write_geotiff(
                 dst.write_colormap(1, cmap)
             if description:
                 dst.set_band_description(1, description)
+            if units:
+                dst.units = (str(units),)
             if factors:
-                resampling = Resampling.nearest if integer else Resampling.average
                 dst.build_overviews(factors, resampling)
                 dst.update_tags(ns="rio_overview", resampling=resampling.name)
     return Path(path)

@@ -10,6 +10,7 @@ import numpy as np
 import pyogrio
 import pytest
 import rasterio
+from rio_cogeo.cogeo import cog_validate
 
 from landlab_dipm.workflow import run_area
 
@@ -44,7 +45,21 @@ def test_outputs_complete_and_georeferenced(result):
             assert src.nodata is not None
             assert src.compression.name.lower() == "deflate"
             assert src.profile["tiled"]
-            assert src.overviews(1), name
+            assert src.tags(ns="IMAGE_STRUCTURE")["LAYOUT"] == "COG", name
+            assert src.descriptions[0] and src.units[0], name
+        valid, errors, _ = cog_validate(str(out / f"{name}.tif"), quiet=True)
+        assert valid and not errors, (name, errors)
+    for name, units in (
+        ("max_flow_depth", "m"),
+        ("max_speed", "m/s"),
+        ("deposit_thickness", "m"),
+    ):
+        with rasterio.open(out / f"{name}.tif") as src:
+            assert src.units == (units,)
+        qml = (out / f"{name}.qml").read_text()
+        assert 'type="singlebandpseudocolor"' in qml
+        assert 'min="0" max="0" percentTransparent="100"' in qml
+        assert f'label="0 {units}"' in qml
     with rasterio.open(out / "error_classes.tif") as src:
         assert src.dtypes[0] == "uint8" and src.colormap(1)[1][:3] == (26, 150, 65)
     assert (out / "error_classes.qml").read_text().startswith("<!DOCTYPE qgis")
