@@ -11,12 +11,11 @@ the raster is opened.
 
 import math
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 from matplotlib import colormaps
 from matplotlib.colors import to_hex
 
-from .writers import atomic_path
+from .writers import qml_renderer, save_qml
 
 __all__ = ["write_ramp_qml", "nice_maximum"]
 
@@ -86,18 +85,10 @@ def write_ramp_qml(path, *, maximum, units, cmap="viridis", steps=6):
     if int(steps) < 2:
         raise ValueError(f"{path}: a ramp needs at least 2 steps, got {steps!r}")
     ramp = colormaps[cmap]
-    qgis = ET.Element("qgis", version="3.28", styleCategories="AllStyleCategories")
-    pipe = ET.SubElement(qgis, "pipe")
-    renderer = ET.SubElement(
-        pipe,
-        "rasterrenderer",
-        type="singlebandpseudocolor",
-        band="1",
-        opacity="1",
-        alphaBand="-1",
+    qgis, renderer = qml_renderer(
+        "singlebandpseudocolor",
         classificationMin="0",
         classificationMax=repr(maximum),
-        nodataColor="",
     )
     transparency = ET.SubElement(renderer, "rasterTransparency")
     single = ET.SubElement(transparency, "singleValuePixelList")
@@ -114,12 +105,14 @@ def write_ramp_qml(path, *, maximum, units, cmap="viridis", steps=6):
         ET.SubElement(origin, tag).text = text
     shader = ET.SubElement(ET.SubElement(renderer, "rastershader"), "colorrampshader")
     shader.attrib.update(
-        colorRampType="INTERPOLATED",
-        classificationMode="1",
-        clip="0",
-        minimumValue="0",
-        maximumValue=repr(maximum),
-        labelPrecision="3",
+        {
+            "colorRampType": "INTERPOLATED",
+            "classificationMode": "1",
+            "clip": "0",
+            "minimumValue": "0",
+            "maximumValue": repr(maximum),
+            "labelPrecision": "3",
+        }
     )
     n = int(steps)
     for i in range(n):
@@ -134,21 +127,14 @@ def write_ramp_qml(path, *, maximum, units, cmap="viridis", steps=6):
         )
     legend = ET.SubElement(shader, "rampLegendSettings")
     legend.attrib.update(
-        minimumLabel="",
-        maximumLabel="",
-        prefix="",
-        suffix=f" {units}" if units else "",
-        orientation="2",
-        direction="0",
-        useContinuousLegend="1",
+        {
+            "minimumLabel": "",
+            "maximumLabel": "",
+            "prefix": "",
+            "suffix": f" {units}" if units else "",
+            "orientation": "2",
+            "direction": "0",
+            "useContinuousLegend": "1",
+        }
     )
-    ET.SubElement(pipe, "brightnesscontrast", brightness="0", contrast="0", gamma="1")
-    ET.SubElement(pipe, "huesaturation", saturation="0", grayscaleMode="0")
-    ET.SubElement(pipe, "rasterresampler", maxOversampling="2")
-    ET.SubElement(qgis, "blendMode").text = "0"
-    ET.indent(qgis)
-    text = "<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>\n"
-    text += ET.tostring(qgis, encoding="unicode") + "\n"
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    return Path(path)
+    return save_qml(path, qgis)

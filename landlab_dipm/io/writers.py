@@ -296,17 +296,7 @@ def write_qml(path, classes):
     ...     print([line.strip() for line in lines if "paletteEntry" in line])
     ['<paletteEntry value="1" color="#1b9e77" label="forest" alpha="255" />']
     """
-    qgis = ET.Element("qgis", version="3.28", styleCategories="AllStyleCategories")
-    pipe = ET.SubElement(qgis, "pipe")
-    renderer = ET.SubElement(
-        pipe,
-        "rasterrenderer",
-        type="paletted",
-        band="1",
-        opacity="1",
-        alphaBand="-1",
-        nodataColor="",
-    )
+    qgis, renderer = qml_renderer("paletted")
     ET.SubElement(renderer, "rasterTransparency")
     palette = ET.SubElement(renderer, "colorPalette")
     for value, (label, color) in sorted(classes.items()):
@@ -319,6 +309,36 @@ def write_qml(path, classes):
             label=str(label),
             alpha=str(a),
         )
+    return save_qml(path, qgis)
+
+
+def qml_renderer(kind, **attributes):
+    """A QGIS 3 style document and its ``rasterrenderer`` of type ``kind``.
+
+    Fill the renderer, then write the document with :func:`save_qml`.
+
+    Returns
+    -------
+    qgis, renderer : xml.etree.ElementTree.Element
+    """
+    qgis = ET.Element("qgis", version="3.28", styleCategories="AllStyleCategories")
+    pipe = ET.SubElement(qgis, "pipe")
+    renderer = ET.SubElement(
+        pipe,
+        "rasterrenderer",
+        type=kind,
+        band="1",
+        opacity="1",
+        alphaBand="-1",
+        **attributes,
+        nodataColor="",
+    )
+    return qgis, renderer
+
+
+def save_qml(path, qgis):
+    """Close the pipe of a :func:`qml_renderer` document and write it atomically."""
+    pipe = qgis.find("pipe")
     ET.SubElement(pipe, "brightnesscontrast", brightness="0", contrast="0", gamma="1")
     ET.SubElement(pipe, "huesaturation", saturation="0", grayscaleMode="0")
     ET.SubElement(pipe, "rasterresampler", maxOversampling="2")
