@@ -16,15 +16,15 @@ The runs are those of :class:`~landlab_dipm.study.Sweep` (on Dask, cached):
 with ``masks=True`` each run also returns its footprint
 (:mod:`landlab_dipm.masks`), and :func:`write_probability` counts them.
 
-The maps are float32 GeoTIFFs on the DEM grid (0 to 1, no-data -9999) with a
-QGIS style of the same name (:func:`write_probability_qml`: a colour ramp,
-0 transparent). ``probability.json`` records the runs and the AUROC of each
-map against the observed area (:func:`~landlab_dipm.roc.auroc`).
+The maps are float32 Cloud Optimized GeoTIFFs on the DEM grid (0 to 1,
+no-data -9999) with a QGIS style of the same name
+(:func:`write_probability_qml`: a colour ramp, 0 transparent).
+``probability.json`` records the runs and the AUROC of each map against the
+observed area (:func:`~landlab_dipm.roc.auroc`).
 """
 
 import json
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,15 +52,6 @@ MAPS = {
     "reached": ("reach_probability", "fraction of runs that reach the cell"),
     "deposit": ("deposit_probability", "fraction of runs that deposit on the cell"),
 }
-
-#: Colour ramp of the maps (YlOrRd): (value, colour, label).
-RAMP = (
-    (0.0, "#ffffb2", "0"),
-    (0.25, "#fecc5c", "0.25"),
-    (0.5, "#fd8d3c", "0.5"),
-    (0.75, "#f03b20", "0.75"),
-    (1.0, "#bd0026", "1 (every run)"),
-)
 
 _NODATA = -9999.0
 
@@ -354,11 +345,10 @@ def roc_points(score, observed, valid):
 # --------------------------------------------------------------- writing
 
 
-def write_probability_qml(path, title="probability"):
-    """A QGIS style for a probability raster: a colour ramp, 0 transparent.
-
-    Interpolated YlOrRd from 0 to 1 (:data:`RAMP`); cells of value 0 (no run
-    reached them) are fully transparent, so the map can lie over a hillshade.
+def write_probability_qml(path):
+    """A QGIS style for a probability raster: a YlOrRd ramp from 0 to 1, 0
+    transparent (:func:`~landlab_dipm.io.styles.write_ramp_qml`), so the map
+    can lie over a hillshade.
 
     Examples
     --------
@@ -368,62 +358,9 @@ def write_probability_qml(path, title="probability"):
     ...     print("singlebandpseudocolor" in text, 'percentTransparent="100"' in text)
     True True
     """
-    from .io.writers import atomic_path
+    from .io.styles import write_ramp_qml
 
-    qgis = ET.Element("qgis", version="3.22", styleCategories="AllStyleCategories")
-    pipe = ET.SubElement(qgis, "pipe")
-    renderer = ET.SubElement(
-        pipe,
-        "rasterrenderer",
-        type="singlebandpseudocolor",
-        band="1",
-        opacity="1",
-        alphaBand="-1",
-        classificationMin="0",
-        classificationMax="1",
-        nodataColor="",
-    )
-    transparency = ET.SubElement(renderer, "rasterTransparency")
-    pixels = ET.SubElement(transparency, "singleValuePixelList")
-    ET.SubElement(pixels, "pixelListEntry", min="0", max="0", percentTransparent="100")
-    limits = ET.SubElement(renderer, "minMaxOrigin")
-    for tag, text in (
-        ("limits", "None"),
-        ("extent", "WholeRaster"),
-        ("statAccuracy", "Estimated"),
-        ("cumulativeCutLower", "0.02"),
-        ("cumulativeCutUpper", "0.98"),
-        ("stdDevFactor", "2"),
-    ):
-        ET.SubElement(limits, tag).text = text
-    shader = ET.SubElement(ET.SubElement(renderer, "rastershader"), "colorrampshader")
-    shader.attrib.update(
-        colorRampType="INTERPOLATED",
-        classificationMode="1",
-        clip="0",
-        minimumValue="0",
-        maximumValue="1",
-        labelPrecision="2",
-    )
-    for value, colour, label in RAMP:
-        ET.SubElement(
-            shader,
-            "item",
-            value=f"{value:g}",
-            color=colour,
-            alpha="255",
-            label=f"{title} {label}" if value == 0 else label,
-        )
-    ET.SubElement(pipe, "brightnesscontrast", brightness="0", contrast="0", gamma="1")
-    ET.SubElement(pipe, "huesaturation", saturation="0", grayscaleMode="0")
-    ET.SubElement(pipe, "rasterresampler", maxOversampling="2")
-    ET.SubElement(qgis, "blendMode").text = "0"
-    ET.indent(qgis)
-    text = "<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>\n"
-    text += ET.tostring(qgis, encoding="unicode") + "\n"
-    with atomic_path(path) as tmp:
-        Path(tmp).write_text(text, encoding="utf-8")
-    return Path(path)
+    return write_ramp_qml(path, maximum=1.0, units="", cmap="YlOrRd", steps=5)
 
 
 def _jsonable(value):
@@ -481,8 +418,10 @@ def write_probability(folder, area, members, *, design=None):
             dtype="float32",
             nodata=_NODATA,
             description=f"{desc} ({len(members)} runs)",
+            units="1",
+            cog=True,
         )
-        write_probability_qml(folder / f"{stem}.qml", title=stem.replace("_", " "))
+        write_probability_qml(folder / f"{stem}.qml")
         files += [f"{stem}.tif", f"{stem}.qml"]
         if observed is not None:
             scores[name] = _jsonable(float(auroc(maps[name], observed, valid=valid)))

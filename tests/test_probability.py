@@ -11,6 +11,7 @@ import pytest
 import rasterio
 from affine import Affine
 from landlab import RasterModelGrid
+from rio_cogeo.cogeo import cog_validate
 
 from landlab_dipm.io.raster import RasterGeo
 from landlab_dipm.masks import pack_mask, unpack_mask
@@ -198,6 +199,9 @@ def test_write_probability_files_values_and_scores(tmp_path):
     saved = json.loads((tmp_path / "p" / "probability.json").read_text())
     assert saved == json.loads(json.dumps(out))
     assert [m["key"] for m in saved["members"]] == ["a", "b", "c"]
+    for stem in ("reach_probability", "deposit_probability"):
+        valid, errors, _ = cog_validate(tmp_path / "p" / f"{stem}.tif")
+        assert valid and not errors, (stem, errors)
     qml = (tmp_path / "p" / "reach_probability.qml").read_text()
     assert 'type="singlebandpseudocolor"' in qml
     assert '<pixelListEntry min="0" max="0" percentTransparent="100"' in qml
