@@ -14,6 +14,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import matplotlib.image
+import numpy as np
 import pytest
 
 from landlab_dipm.workflow import run_area
@@ -201,3 +203,40 @@ def test_bad_input_is_a_one_line_processing_error(qgis_run):
     )
     for err in (missing, foreign, backwards):
         assert "\n" not in err
+
+
+def test_probability_map_opens_styled_and_renders_in_qgis(qgis_run):
+    base, area, summary = qgis_run
+    probdir = Path(summary["jobs"][1]["outputs"]["PROBABILITY_JSON"]).parent
+    png = base / "probability.png"
+    proc = subprocess.run(
+        [
+            str(_QGIS.QGIS_PYTHON),
+            str(ROOT / "tests" / "qgis_probability_map.py"),
+            str(probdir),
+            str(png),
+            "--dem",
+            str(area / "dem.tif"),
+            "--observed",
+            str(area / "observed.gpkg"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=_QGIS._clean_env(base),
+        cwd=base,
+    )
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    report = json.loads(proc.stdout)
+    assert report["errors"] == []
+    names = {"reach_probability.tif", "deposit_probability.tif"}
+    assert set(report["rasters"]) == names
+    for info in report["rasters"].values():
+        assert info["renderer"] == "singlebandpseudocolor" and info["zero_transparent"]
+        assert [r["value"] for r in info["ramp"]] == [0.0, 0.25, 0.5, 0.75, 1.0]
+    image = matplotlib.image.imread(png)
+    assert image.shape[1] == 800
+    # the ramp's darkest red (#bd0026) is drawn where every run reached
+    dark_red = np.array([0xBD, 0x00, 0x26]) / 255
+    red = np.abs(image[..., :3] - dark_red).max(axis=2) < 0.2
+    assert red.sum() > 50
