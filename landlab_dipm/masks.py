@@ -4,8 +4,8 @@ Probability maps (:mod:`landlab_dipm.probability`) count, cell by cell, how
 many runs of a set reached it. A run on a cluster worker returns its scores
 as plain JSON to the process that caches it (:mod:`landlab_dipm.study_cache`),
 so its masks travel and are stored the same way: bits packed
-(:func:`numpy.packbits`), zlib-compressed and base64-encoded. A 200 x 200
-area takes a few hundred bytes per mask.
+(:func:`numpy.packbits`), zlib-compressed and base64-encoded: about 200
+bytes per mask on the 122 x 80 cells of Mt. St. Helens.
 
 Masks are node arrays in Landlab order (row 0 at the bottom).
 """
