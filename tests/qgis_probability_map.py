@@ -12,6 +12,8 @@ with labels and a transparent 0). Then reach_probability.tif is drawn over a
 hillshade of the DEM with the observed outline (every layer of GPKG) and a
 legend of the ramp. Prints a JSON summary; exits 1 when a check fails, 2 on
 bad arguments or when QGIS cannot start. Renders docs/img/qgis_probability_*.png.
+Its checks and drawing are tests/qgis_check.py's, imported from beside it
+(the script's folder is the first entry of ``sys.path``).
 """
 
 import argparse
@@ -20,10 +22,6 @@ import json
 import os
 import sys
 from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from qgis_check import Checker, draw_legend, gpkg_layers, hillshade, style_vectors  # noqa: E402
 
 
 def parse_args(argv):
@@ -39,11 +37,11 @@ def parse_args(argv):
 
 def check(args):
     from qgis.core import QgsRasterLayer
+    from qgis_check import Checker, extent_tuple, gpkg_layers
 
     dem = QgsRasterLayer(str(args.dem), "dem")
     if not dem.isValid():
         return None
-    from qgis_check import extent_tuple
 
     checker = Checker(dem.crs().authid(), extent_tuple(dem.extent()))
     for tif in sorted(args.probdir.glob("*.tif")):
@@ -64,6 +62,7 @@ def render(checker, args, titles):
     from qgis.core import QgsMapRendererParallelJob, QgsMapSettings, QgsRectangle
     from qgis.PyQt.QtCore import QSize
     from qgis.PyQt.QtGui import QColor
+    from qgis_check import draw_legend, hillshade, style_vectors
 
     layers = checker.layers
     if "reach_probability" not in layers:

@@ -14,6 +14,7 @@ the QgsProcessingException). Exits 2 when QGIS or the plugin cannot start.
 """
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -54,6 +55,13 @@ def main(argv):
     plugin = dipm_processing.classFactory(None)
     plugin.initProcessing()
     summary = {"algorithms": describe(QgsApplication.processingRegistry()), "jobs": []}
+    from dipm_processing.provider import dipm_python
+
+    given = os.environ.pop("DIPM_PYTHON", None)
+    summary["python_without_setting"] = dipm_python()
+    if given is not None:
+        os.environ["DIPM_PYTHON"] = given
+    summary["python"] = dipm_python()
     for job in jobs:
         feedback = QgsProcessingFeedback()
         progress = []

@@ -10,6 +10,7 @@ Python cannot import ``qgis.core``.
 import csv
 import importlib.util
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -141,6 +142,15 @@ def test_the_provider_declares_its_algorithms_the_processing_way(qgis_run):
     assert run["outputs"]["ACCURACY_INDEX"] == "outputNumber"
     assert algs["dipm:sweep"]["outputs"]["REACH_PROBABILITY"] == "outputRaster"
     assert algs["dipm:diagnose"]["outputs"]["VERDICT"] == "outputString"
+
+
+def test_the_python_of_the_package(qgis_run):
+    _, _, summary = qgis_run
+    assert summary["python"] == sys.executable
+    # without the setting: the checkout's venv, when the plugin lives in one
+    venv = ROOT / ".venv" / "bin" / "python"
+    expected = str(venv) if venv.exists() else shutil.which("python3")
+    assert summary["python_without_setting"] == expected
 
 
 def test_run_area_in_qgis_equals_run_area_here(qgis_run, tmp_path):

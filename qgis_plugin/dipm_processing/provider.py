@@ -2,6 +2,7 @@
 
 import os
 import shutil
+from pathlib import Path
 
 from qgis.core import QgsProcessingProvider
 
@@ -12,8 +13,18 @@ from .algorithms import DiagnoseArea, EnsembleArea, RunArea, SweepArea
 PYTHON_SETTING = "DIPM_PYTHON"
 
 
+def checkout_python():
+    """``.venv/bin/python`` of the checkout the plugin folder is linked from,
+    or ``None`` (plugin copied elsewhere, or no venv there)."""
+    root = Path(__file__).resolve().parents[2]
+    python = root / ".venv" / "bin" / "python"
+    ok = python.exists() and (root / "landlab_dipm").is_dir()
+    return str(python) if ok else None
+
+
 def dipm_python():
     """The Python with landlab-dipm: the setting, else ``$DIPM_PYTHON``, else
+    the checkout's ``.venv`` (the plugin linked from a checkout), else
     ``python3`` on the PATH."""
     try:
         from processing.core.ProcessingConfig import ProcessingConfig
@@ -21,7 +32,13 @@ def dipm_python():
         value = ProcessingConfig.getSetting(PYTHON_SETTING)
     except Exception:  # noqa: BLE001 - no settings outside a full QGIS
         value = None
-    return value or os.environ.get(PYTHON_SETTING) or shutil.which("python3") or ""
+    return (
+        value
+        or os.environ.get(PYTHON_SETTING)
+        or checkout_python()
+        or shutil.which("python3")
+        or ""
+    )
 
 
 class DipmProvider(QgsProcessingProvider):
