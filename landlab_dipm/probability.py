@@ -40,6 +40,7 @@ __all__ = [
     "roc_points",
     "sweep_members",
     "write_probability",
+    "write_ensemble",
     "write_probability_qml",
     "write_sweep_probability",
 ]
@@ -523,4 +524,23 @@ def write_sweep_probability(sweep, margin=2.0, *, near_best=True, folder=None):
         out[area.name] = write_probability(
             target, loaded, sweep_members(sweep, area.name, indices), design=design
         )
+    return out
+
+
+def write_ensemble(sweep):
+    """Outputs of a finished ensemble: per area ``ensemble.csv`` (one row per
+    run, the columns of ``sweep.csv``) in the area's folder and the
+    probability maps of all its runs in ``probability/``.
+
+    Returns
+    -------
+    dict of str to dict
+        :func:`write_probability`'s summary per area.
+    """
+    from .io import atomic_path
+
+    out = write_sweep_probability(sweep, near_best=False)
+    for area in sweep.areas:
+        with atomic_path(sweep.folder(area.name) / "ensemble.csv") as tmp:
+            Path(tmp).write_text(sweep.csv_text(area.name))
     return out

@@ -139,7 +139,7 @@ def parse_args(argv):
         "(with its probability maps), e.g. manning_n=0.05:0.2,critical_angle_deg=4:10",
     )
     ap.add_argument(
-        "--runs", type=int, default=32, help="runs of --ensemble (default 32)"
+        "--runs", type=int, default=None, help="runs of --ensemble (default 32)"
     )
     ap.add_argument(
         "--seed",
@@ -164,8 +164,8 @@ def parse_args(argv):
     if not args.margin >= 0:
         ap.error("--margin must be >= 0")
     if args.ensemble is None:
-        for option, value in (("--runs", args.runs != 32), ("--seed", args.seed)):
-            if value:
+        for option, value in (("--runs", args.runs), ("--seed", args.seed)):
+            if value is not None:
                 ap.error(f"{option} needs --ensemble")
     else:
         drop = [o for o in RANGE_OPTIONS[:2] if getattr(args, o[2:].replace("-", "_"))]
@@ -173,6 +173,7 @@ def parse_args(argv):
         drop += ["--search"] * args.search
         if drop:
             ap.error("--ensemble samples its own ranges: drop " + ", ".join(drop))
+        args.runs = 32 if args.runs is None else args.runs
         if args.runs < 1:
             ap.error("--runs must be at least 1")
     return args
@@ -223,7 +224,7 @@ def _check_targets(sweep, args):
 def main(argv=None):
     args = parse_args(argv)
     from landlab_dipm.cli import start_client
-    from landlab_dipm.probability import write_sweep_probability
+    from landlab_dipm.probability import write_ensemble, write_sweep_probability
     from landlab_dipm.study import Sweep, study_area
 
     ensemble = args.ensemble is not None
@@ -282,18 +283,12 @@ def main(argv=None):
         where = "nothing new to run"
     print(f"{sweep.cached} cached, {sweep.ran} run ({where}, {elapsed:.1f} s)")
     probability = {}
-    if args.probability or ensemble:
-        probability = write_sweep_probability(
-            sweep, args.margin, near_best=not ensemble
-        )
     if ensemble:
-        from landlab_dipm.io import atomic_path
-
-        for area in areas:
-            with atomic_path(sweep.folder(area.name) / "ensemble.csv") as tmp:
-                Path(tmp).write_text(sweep.csv_text(area.name))
+        probability = write_ensemble(sweep)
         cals = {}
     else:
+        if args.probability:
+            probability = write_sweep_probability(sweep, args.margin)
         extra = {
             name: {"probability": _probability_entry(p)}
             for name, p in probability.items()

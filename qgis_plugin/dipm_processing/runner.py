@@ -153,8 +153,7 @@ def job_sweep(a):
 
 
 def job_ensemble(a):
-    from landlab_dipm.io import atomic_path
-    from landlab_dipm.probability import EnsembleDesign, write_sweep_probability
+    from landlab_dipm.probability import EnsembleDesign, write_ensemble
 
     design = EnsembleDesign.from_ranges(
         a["ranges"], int(a["runs"]), seed=int(a["seed"]), effects=a.get("effects", [])
@@ -163,10 +162,7 @@ def job_ensemble(a):
     with ExitStack() as stack:
         sweep.client = _client(a.get("workers", 0), stack)
         sweep.run(progress=progress_of("runs"))
-    probability = write_sweep_probability(sweep, near_best=False)
-    with atomic_path(sweep.folder(area.name) / "ensemble.csv") as tmp:
-        Path(tmp).write_text(sweep.csv_text(area.name))
-    return _finish(a, sweep, area, probability)
+    return _finish(a, sweep, area, write_ensemble(sweep))
 
 
 def job_diagnose(a):
