@@ -6,7 +6,14 @@ from rasterio import features
 from scipy import ndimage
 from shapely.geometry import LineString, shape
 
-__all__ = ["mask_polygons", "patch_table", "track_lines"]
+__all__ = [
+    "MAX_GUESSED_CLASSES",
+    "covariate_is_categorical",
+    "majority_class",
+    "mask_polygons",
+    "patch_table",
+    "track_lines",
+]
 
 
 def mask_polygons(mask, geo, *, attributes=None):
@@ -39,8 +46,67 @@ def mask_polygons(mask, geo, *, attributes=None):
     return gdf
 
 
-def patch_table(mask, geo, covariates):
-    """FP or FN patches with their area and the mean covariates under them.
+#: A covariate without a kind in area.toml is read as categorical by
+#: :func:`covariate_is_categorical` when it holds only integers and at most
+#: this many distinct values.
+MAX_GUESSED_CLASSES = 20
+
+
+def covariate_is_categorical(values, kind=None):
+    """Whether a covariate is shown by class (majority) rather than by mean.
+
+    Parameters
+    ----------
+    values : ndarray
+        The covariate at node (NaN no data).
+    kind : {"categorical", "continuous", None}
+        As area.toml gives it (``[covariates.NAME] kind``); ``None`` when it
+        gives none. Then the covariate counts as categorical when all its
+        values are integers and there are at most
+        :data:`MAX_GUESSED_CLASSES` of them (a class raster), continuous
+        otherwise.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> covariate_is_categorical(np.array([1.0, 2.0, 2.0, np.nan]))
+    True
+    >>> covariate_is_categorical(np.array([0.5, 2.0])), covariate_is_categorical(
+    ...     np.array([1.0, 2.0]), "continuous")
+    (False, False)
+    """
+    if kind is not None:
+        return kind == "categorical"
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0 or not np.all(v == np.round(v)):
+        return False
+    return np.unique(v).size <= MAX_GUESSED_CLASSES
+
+
+def majority_class(values):
+    """The most frequent class of ``values`` (NaN ignored) and its share.
+
+    Ties go to the smaller class value. Returns ``(None, None)`` when no
+    value is finite.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> majority_class(np.array([3.0, 1.0, 3.0, np.nan]))
+    (3, 0.6666666666666666)
+    """
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return None, None
+    classes, counts = np.unique(v, return_counts=True)
+    best = int(np.argmax(counts))
+    return int(classes[best]), float(counts[best] / v.size)
+
+
+def patch_table(mask, geo, covariates, *, kinds=None, classes=None):
+    """FP or FN patches with their area and the covariates under them.
 
     Parameters
     ----------
@@ -49,13 +115,43 @@ def patch_table(mask, geo, covariates):
     geo : RasterGeo
     covariates : dict of str to ndarray
         Values at node (NaN ignored).
+    kinds : dict of str to str or None, optional
+        ``"categorical"``, ``"continuous"`` or ``None`` (not given: guessed by
+        :func:`covariate_is_categorical`) per covariate; default all guessed.
+    classes : dict of str to dict, optional
+        Class labels per categorical covariate (``{1: "forest", ...}``, from
+        area.toml).
 
     Returns
     -------
     geopandas.GeoDataFrame
-        One row per 8-connected patch: ``patch``, ``cells``, ``area_m2``,
-        ``<covariate>_mean`` for every covariate, and the patch outline.
+        One row per 8-connected patch: ``patch``, ``cells``, ``area_m2``;
+        ``<covariate>_mean`` for a continuous covariate; for a categorical one
+        ``<covariate>_majority`` (the most frequent class), its label
+        ``<covariate>_majority_label`` (empty without labels) and
+        ``<covariate>_majority_share`` (0..1); and the patch outline.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from affine import Affine
+    >>> from landlab_dipm.io.raster import RasterGeo
+    >>> geo = RasterGeo("EPSG:6680", Affine(10, 0, 0, 0, -10, 10), (1, 4), 10.0)
+    >>> lc = np.array([1.0, 2.0, 2.0, 1.0])
+    >>> t = patch_table(np.array([0, 1, 1, 1], bool), geo, {"lc": lc},
+    ...                 classes={"lc": {2: "grass"}})
+    >>> row = t.iloc[0]
+    >>> int(row["lc_majority"]), row["lc_majority_label"]
+    (2, 'grass')
+    >>> round(float(row["lc_majority_share"]), 3)
+    0.667
     """
+    kinds = dict(kinds or {})
+    classes = dict(classes or {})
+    categorical = {
+        name: covariate_is_categorical(values, kinds.get(name))
+        for name, values in covariates.items()
+    }
     img = np.asarray(mask, bool).reshape(geo.shape[0], geo.shape[1])
     labels, n = ndimage.label(img, structure=np.ones((3, 3), int))
     rows = []
@@ -69,6 +165,12 @@ def patch_table(mask, geo, covariates):
             "area_m2": float(sel.sum() * geo.dx**2),
         }
         for name, values in covariates.items():
+            if categorical[name]:
+                value, share = majority_class(values[sel])
+                row[f"{name}_majority"] = value
+                row[f"{name}_majority_label"] = classes.get(name, {}).get(value, "")
+                row[f"{name}_majority_share"] = share
+                continue
             v = values[sel]
             v = v[np.isfinite(v)]
             row[f"{name}_mean"] = float(v.mean()) if v.size else np.nan
@@ -77,7 +179,12 @@ def patch_table(mask, geo, covariates):
         geoms.append(polys.geometry.union_all() if len(polys) else None)
     gdf = gpd.GeoDataFrame(rows, geometry=geoms, crs=geo.crs)
     if not len(gdf):
-        cols = ["patch", "cells", "area_m2", *[f"{c}_mean" for c in covariates]]
+        cols = ["patch", "cells", "area_m2"]
+        for name in covariates:
+            if categorical[name]:
+                cols += [f"{name}_majority{s}" for s in ("", "_label", "_share")]
+            else:
+                cols.append(f"{name}_mean")
         gdf = gpd.GeoDataFrame({c: [] for c in cols}, geometry=[], crs=geo.crs)
     return gdf
 

@@ -20,7 +20,7 @@ from .io.styles import nice_maximum, write_ramp_qml
 from .io.writers import atomic_path
 from .manifest import build_manifest, sha256_file, utc_now
 from .plotting import plot_error_classes, plot_runout_map
-from .postprocess import mask_polygons, patch_table, track_lines
+from .postprocess import mask_polygons, patch_table
 from .scoring import (
     ERROR_CLASSES,
     confusion,
@@ -29,6 +29,8 @@ from .scoring import (
     score_summary,
 )
 from .seeding import default_spacing, seed_from_polygons
+from .track_layers import TRACK_MODES, select_tracks, track_positions
+from .track_layers import track_lines_m as track_lines
 
 __all__ = [
     "MODEL_PARAMETERS",
@@ -218,14 +220,25 @@ _RASTERS = {
 
 
 def write_outputs(
-    out_dir, area, dipm, simulated, summary, classes, *, extra=None, manifest=None
+    out_dir,
+    area,
+    dipm,
+    simulated,
+    summary,
+    classes,
+    *,
+    extra=None,
+    manifest=None,
+    tracks="decimated",
 ):
     """Write rasters, GeoPackage, scores and maps into ``out_dir`` atomically.
 
     The folder is filled as a hidden sibling and swapped in at the end, so a
     failure at any point leaves the previous outputs as they were. With
     ``manifest`` (a dict), ``manifest.json`` is written last, with the SHA-256
-    of every raster and the end time.
+    of every raster and the end time. ``tracks`` is the mode of
+    :func:`~landlab_dipm.track_layers.select_tracks` (``"none"``: no
+    ``particle_tracks`` and ``particle_positions`` layers).
     """
     geo = area.geo
     at = dipm.grid.at_node
@@ -267,15 +280,12 @@ def write_outputs(
             tmp / "affected.qml",
             {0: ("not affected", "#ffffff"), 1: ("affected", "#e67814")},
         )
-        layers = {
-            "failures": area.failures,
-            "particle_tracks": track_lines(
-                dipm.tracks.tracks(), geo.crs, source_of_pid=_source_of_pid(dipm)
-            ),
-            "affected_area": mask_polygons(
-                simulated & valid, geo, attributes={"kind": "simulated"}
-            ),
-        }
+        layers = {"failures": area.failures}
+        if tracks != "none":
+            layers.update(track_layers(dipm, geo, tracks))
+        layers["affected_area"] = mask_polygons(
+            simulated & valid, geo, attributes={"kind": "simulated"}
+        )
         if classes is not None:
             cmap = {0: (0, 0, 0, 0)}
             for code, (_, colour) in ERROR_CLASSES.items():
@@ -295,8 +305,11 @@ def write_outputs(
                 tmp / "error_classes.qml",
                 {c: (lab, col) for c, (lab, col) in ERROR_CLASSES.items()},
             )
-            layers["false_positive"] = patch_table(classes == 2, geo, area.covariates)
-            layers["false_negative"] = patch_table(classes == 3, geo, area.covariates)
+            kinds, labels = _covariate_kinds(area)
+            for name, code in (("false_positive", 2), ("false_negative", 3)):
+                layers[name] = patch_table(
+                    classes == code, geo, area.covariates, kinds=kinds, classes=labels
+                )
             layers["observed"] = area.observed
             plot_error_classes(
                 tmp / "error_classes.png",
@@ -392,6 +405,23 @@ def _rgb(colour):
     return tuple(int(colour[i : i + 2], 16) for i in (0, 2, 4))
 
 
+def _covariate_kinds(area):
+    """Kinds (None where area.toml gives none) and class labels of the covariates."""
+    specs = area.config.covariates
+    kinds = {n: (s.kind if s.kind_given else None) for n, s in specs.items()}
+    return kinds, {n: dict(s.classes) for n, s in specs.items()}
+
+
+def track_layers(dipm, geo, mode):
+    """``particle_tracks`` (lines, M = time) and ``particle_positions`` of a run."""
+    records = select_tracks(dipm.tracks.tracks(), mode, min_step=geo.dx / 2)
+    source = _source_of_pid(dipm)
+    return {
+        "particle_tracks": track_lines(records, geo.crs, source_of_pid=source),
+        "particle_positions": track_positions(records, geo.crs, source_of_pid=source),
+    }
+
+
 def _source_of_pid(dipm):
     p = dipm.particles
     out = np.full(int(p.pid.max()) + 1 if p.size else 0, -1, dtype=np.int64)
@@ -407,6 +437,7 @@ def run_area(
     progress=None,
     samples_dir=None,
     allow_outside=False,
+    tracks="decimated",
     **overrides,
 ):
     """Load an area, run the DIPM, score it and write everything.
@@ -420,6 +451,9 @@ def run_area(
     effects : sequence of Effect
     progress : callable, optional
         ``progress(component)`` during the run.
+    tracks : {"decimated", "all", "none"}, optional
+        How much of the particle tracks goes into ``results.gpkg``
+        (:func:`~landlab_dipm.track_layers.select_tracks`).
     **overrides
         Model parameters (:data:`MODEL_PARAMETERS`).
 
@@ -427,6 +461,8 @@ def run_area(
     -------
     RunResult
     """
+    if tracks not in TRACK_MODES:
+        raise ValueError(f"tracks must be one of {TRACK_MODES}, got {tracks!r}")
     timings = {}
     t0 = time.perf_counter()
     started = utc_now()
@@ -466,7 +502,15 @@ def run_area(
         extra={"numba_threads": numba.get_num_threads(), "timings": timings},
     )
     write_outputs(
-        out_dir, area, dipm, simulated, summary, classes, extra=extra, manifest=manifest
+        out_dir,
+        area,
+        dipm,
+        simulated,
+        summary,
+        classes,
+        extra=extra,
+        manifest=manifest,
+        tracks=tracks,
     )
     timings["write_s"] = time.perf_counter() - t3
     timings["total_s"] = time.perf_counter() - t0

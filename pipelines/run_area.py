@@ -70,6 +70,13 @@ def parse_args(argv):
         action="store_true",
         help="let area.toml name files outside the area folder",
     )
+    ap.add_argument(
+        "--tracks",
+        choices=("all", "decimated", "none"),
+        default="decimated",
+        help="particle tracks in results.gpkg: every recorded vertex, a bounded "
+        "number (default: at most 1000 tracks and 50,000 vertices), or none",
+    )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     args = ap.parse_args(argv)
     if (args.area is None) == (args.reproduce is None):
@@ -118,6 +125,7 @@ def main(argv=None):
                 progress=progress,
                 samples_dir=ROOT / "data_samples",
                 allow_outside=args.allow_outside,
+                tracks=args.tracks,
                 manning_n=args.manning_n,
                 critical_angle_deg=args.critical_angle,
                 spacing=args.spacing,

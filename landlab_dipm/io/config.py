@@ -52,12 +52,17 @@ class CovariateSpec:
         Optional units of a continuous covariate (``units = "m"``, a project
         key of ``area.toml``): the diagnostics use a covariate as an
         erodible depth only if it is a length or has no units given.
+    kind_given : bool
+        Whether area.toml gives ``kind`` (else ``kind`` is the default,
+        continuous, and the FP/FN patch tables guess the kind from the values,
+        see :func:`landlab_dipm.postprocess.covariate_is_categorical`).
     """
 
     path: Path
     kind: str = "continuous"
     classes: dict = field(default_factory=dict)
     units: str | None = None
+    kind_given: bool = True
 
 
 @dataclass(frozen=True)
@@ -153,7 +158,10 @@ def _resolve(root, key, value, allow_outside):
 
 
 def _covariate_tables(tables, paths):
-    """Validate ``[covariates.NAME]`` tables; returns name -> (kind, classes, units)."""
+    """Validate ``[covariates.NAME]`` tables.
+
+    Returns name -> (kind, classes, units, whether kind is given).
+    """
     out = {}
     for name, table in tables.items():
         prefix = f"covariates.{name}."
@@ -190,7 +198,7 @@ def _covariate_tables(tables, paths):
         units = _get(table, "units", "string", prefix, default=None)
         if units is not None and kind == "categorical":
             raise _fail(f"'{prefix}units' given but '{prefix}kind' is categorical")
-        out[name] = (kind, classes, units)
+        out[name] = (kind, classes, units, "kind" in table)
     return out
 
 
@@ -252,7 +260,9 @@ def parse_config(data, root, *, allow_outside=False):
         _get(data, "covariates", "table", "", default={}), cov_paths
     )
     covariates = {
-        cname: CovariateSpec(path, *cov_tables.get(cname, ("continuous", {}, None)))
+        cname: CovariateSpec(
+            path, *cov_tables.get(cname, ("continuous", {}, None, False))
+        )
         for cname, path in cov_paths.items()
     }
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import rasterio
+import shapely
 from rasterio.enums import Resampling
 
 __all__ = [
@@ -367,8 +368,34 @@ def write_geopackage(path, layers):
         raise ValueError(f"{path}: no layers to write")
     with atomic_path(path) as tmp:
         for name, gdf in layers.items():
-            gdf.to_file(tmp, layer=name, driver="GPKG", engine="pyogrio")
+            if len(gdf) and shapely.has_m(gdf.geometry.values).any():
+                _write_measured_layer(tmp, name, gdf)
+            else:
+                gdf.to_file(tmp, layer=name, driver="GPKG", engine="pyogrio")
     return Path(path)
+
+
+def _write_measured_layer(path, name, gdf):
+    """A layer of measured geometries (``LINESTRING M`` ...): geopandas hands
+    pyogrio extended WKB, which GDAL refuses for M; ISO WKB it accepts."""
+    from pyogrio.raw import write
+
+    geoms = gdf.geometry.values
+    kind = shapely.get_type_id(geoms)
+    if np.unique(kind).size != 1:
+        raise ValueError(f"{path}: layer {name} mixes geometry types")
+    types = {1: "Measured LineString", 0: "PointM", 4: "Measured MultiPoint"}
+    columns = [c for c in gdf.columns if c != gdf.geometry.name]
+    write(
+        path,
+        shapely.to_wkb(np.asarray(geoms), flavor="iso"),
+        [gdf[c].to_numpy() for c in columns],
+        fields=columns,
+        layer=name,
+        driver="GPKG",
+        geometry_type=types[int(kind[0])],
+        crs=gdf.crs.to_wkt(),
+    )
 
 
 class OutputFolder:

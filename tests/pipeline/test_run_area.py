@@ -71,9 +71,17 @@ def test_outputs_complete_and_georeferenced(result):
         "false_positive",
         "false_negative",
     } <= layers
-    tracks = gpd.read_file(out / "results.gpkg", layer="particle_tracks")
+    with pytest.warns(UserWarning, match="Measured"):  # pyogrio reads M as 2D
+        tracks = gpd.read_file(out / "results.gpkg", layer="particle_tracks")
     assert len(tracks) > 0 and tracks.crs == crs
     assert tracks.geometry.geom_type.eq("LineString").all()
+    assert (tracks["t_end_s"] > tracks["t_start_s"]).all()
+    positions = gpd.read_file(out / "results.gpkg", layer="particle_positions")
+    assert positions["time"].dtype.kind == "M" and positions["t_s"].min() == 0.0
+    assert set(positions["pid"]) == set(tracks["pid"])
+    fp = gpd.read_file(out / "results.gpkg", layer="false_positive")
+    assert {"landcover_majority", "landcover_majority_share"} <= set(fp.columns)
+    assert "landcover_mean" not in fp.columns
     assert (out / "map.png").stat().st_size > 10_000
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
 
@@ -130,6 +138,8 @@ def test_cli_runs_and_prints_accuracy(tmp_path):
             "0.2",
             "--critical-angle",
             "8",
+            "--tracks",
+            "none",
             "--quiet",
         ],
         capture_output=True,
@@ -142,6 +152,9 @@ def test_cli_runs_and_prints_accuracy(tmp_path):
     s = json.loads((out / "scores.json").read_text())
     assert s["parameters"]["manning_n"] == 0.2
     assert s["parameters"]["critical_angle_deg"] == 8.0
+    layers = {name for name, _ in pyogrio.list_layers(out / "results.gpkg")}
+    assert "failures" in layers and "particle_tracks" not in layers
+    assert "particle_positions" not in layers
 
 
 def test_cli_help():
