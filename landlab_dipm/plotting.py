@@ -25,6 +25,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from landlab_dipm.map_furniture import add_map_furniture
 from landlab_dipm.scoring import ERROR_CLASSES
 
 __all__ = [
@@ -266,6 +267,7 @@ def plot_runout_map(
     observed_mask=None,
     title="",
     extra_text=None,
+    crs=None,
 ):
     """Map of a run in the style of the paper's Fig. 3.
 
@@ -291,6 +293,9 @@ def plot_runout_map(
     extra_text : str or dict, optional
         Text for a box in the upper left (e.g. ``{"accuracy index (%)": 66.2}``;
         floats are written with four significant digits).
+    crs : CRS or str, optional
+        The grid's CRS: written under the map, and the north arrow points to
+        true north (:mod:`landlab_dipm.map_furniture`).
 
     Returns
     -------
@@ -334,11 +339,12 @@ def plot_runout_map(
     ax.set_ylim(bottom, top)
     ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.85)
     _text_box(ax, _format_text(extra_text))
+    add_map_furniture(ax, (left, right, bottom, top), crs)
     return _save(fig, path)
 
 
 def plot_error_classes(
-    path, classes, *, shape, grid_geometry, elevation=None, title=""
+    path, classes, *, shape, grid_geometry, elevation=None, title="", crs=None
 ):
     """Map of the TP / FP / FN / TN classes of a run.
 
@@ -358,6 +364,8 @@ def plot_error_classes(
     elevation : array_like of float, optional
         Elevation at node, drawn as a hillshade under the classes.
     title : str, optional
+    crs : CRS or str, optional
+        As in :func:`plot_runout_map`.
 
     Returns
     -------
@@ -396,6 +404,7 @@ def plot_error_classes(
         for k in codes
     ]
     ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.85)
+    add_map_furniture(ax, _extent(grid_geometry), crs)
     return _save(fig, path)
 
 

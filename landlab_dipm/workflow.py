@@ -318,6 +318,7 @@ def write_outputs(
                 grid_geometry=geo.grid_geometry,
                 elevation=at["topographic__elevation"],
                 title=f"{area.name}: error classes",
+                crs=geo.crs,
             )
         write_geopackage(tmp / "results.gpkg", layers)
         text = None
@@ -339,6 +340,7 @@ def write_outputs(
             else area.observed_mask.astype(bool),
             title=f"{area.name}",
             extra_text=text,
+            crs=geo.crs,
         )
         report = dict(summary or {"area": area.name})
         report.update(extra or {})
