@@ -244,15 +244,26 @@ def patch_tables(area, emap, covariates, *, top=10):
 def _patch_markdown(gdf, covariates, top):
     if not len(gdf):
         return "none\n"
-    cols = ["patch", "cells", "area_m2", *[f"{c}_mean" for c in covariates]]
-    head = "| " + " | ".join(c.removesuffix("_mean") for c in cols) + " |"
+    # a continuous covariate has its mean, a categorical one its majority class
+    # (postprocess.patch_table)
+    names = [
+        f"{c}_mean" if f"{c}_mean" in gdf.columns else f"{c}_majority"
+        for c in covariates
+    ]
+    cols = ["patch", "cells", "area_m2", *names]
+    head = (
+        "| "
+        + " | ".join(c.removesuffix("_mean").removesuffix("_majority") for c in cols)
+        + " |"
+    )
     sep = "|" + "---|" * len(cols)
     lines = [head, sep]
+    whole = ("patch", "cells", *[n for n in names if n.endswith("_majority")])
     for _, row in gdf.head(top).iterrows():
         vals = []
         for c in cols:
             v = row[c]
-            vals.append(f"{int(v)}" if c in ("patch", "cells") else f"{float(v):.3g}")
+            vals.append(f"{int(v)}" if c in whole else f"{float(v):.3g}")
         lines.append("| " + " | ".join(vals) + " |")
     more = len(gdf) - top
     if more > 0:

@@ -210,7 +210,7 @@ def main(argv):
     try:
         args = json.loads(argv[1])
         result = JOBS[argv[0]](args)
-    except (ValueError, TypeError, OSError, KeyError) as exc:
+    except (ValueError, TypeError, OSError) as exc:
         text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         emit("ERROR", text)
         return 2
