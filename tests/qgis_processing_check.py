@@ -5,7 +5,9 @@ Run by the *system* Python that has PyQGIS (Debian's python3-qgis):
     QT_QPA_PLATFORM=offscreen DIPM_PYTHON=.venv/bin/python \\
         /usr/bin/python3 tests/qgis_processing_check.py JOBS.json
 
-JOBS.json is a list of ``{"algorithm": "dipm:runarea", "parameters": {...}}``.
+JOBS.json is a list of ``{"algorithm": "dipm:runarea", "parameters": {...}}``
+(with ``"cancel_at_progress": true``, the job is canceled at its first
+progress report).
 The plugin is loaded from qgis_plugin/ as QGIS loads it (``classFactory``),
 its provider registered, and every job run with ``processing.run``. Prints a
 JSON summary: the provider's algorithms with their declared parameters and
@@ -66,6 +68,9 @@ def main(argv):
         feedback = QgsProcessingFeedback()
         progress = []
         feedback.progressChanged.connect(progress.append)
+        if job.get("cancel_at_progress"):
+            # the user presses Cancel as soon as the first run is done
+            feedback.progressChanged.connect(lambda p, f=feedback: p > 0 and f.cancel())
         try:
             outputs = processing.run(
                 job["algorithm"], job["parameters"], feedback=feedback

@@ -122,6 +122,17 @@ def qgis_run(tmp_path_factory):
                 "OUTPUT": str(base / "bad_sweep"),
             },
         },
+        {
+            "algorithm": "dipm:sweep",
+            "parameters": {
+                "AREA": str(area),
+                "MANNING_N": "0.04:0.2:6",
+                "CRITICAL_ANGLE": "6",
+                "PROBABILITY": False,
+                "OUTPUT": str(base / "canceled"),
+            },
+            "cancel_at_progress": True,
+        },
     ]
     return base, area, run_jobs(base, jobs)
 
@@ -250,3 +261,13 @@ def test_probability_map_opens_styled_and_renders_in_qgis(qgis_run):
     dark_red = np.array([0xBD, 0x00, 0x26]) / 255
     red = np.abs(image[..., :3] - dark_red).max(axis=2) < 0.2
     assert red.sum() > 50
+
+
+def test_cancel_stops_the_run_and_keeps_the_finished_runs(qgis_run):
+    base, _, summary = qgis_run
+    job = summary["jobs"][7]
+    assert job["error"] == "dipm sweep: canceled"
+    assert 0 < job["progress"][0] < 100
+    cached = list((base / "canceled" / "tiny" / "cache").glob("*.json"))
+    assert 1 <= len(cached) < 6
+    assert not (base / "canceled" / "tiny" / "calibration.json").exists()
