@@ -14,6 +14,8 @@ import numpy as np
 import pytest
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "coupling.md"
+# one worker runs the document once (pytest -n 2 --dist loadgroup)
+pytestmark = pytest.mark.xdist_group("coupling")
 
 
 def _blocks(kind):

@@ -35,6 +35,9 @@ def _load(name, path):
 _QGIS = _load("_qgis_test_helpers", ROOT / "tests" / "test_qgis.py")
 pytestmark = [
     pytest.mark.qgis,
+    pytest.mark.slow,
+    # one worker runs the module's QGIS session once (pytest -n 2 --dist loadgroup)
+    pytest.mark.xdist_group("qgis_processing"),
     pytest.mark.skipif(not _QGIS._OK, reason=_QGIS._WHY or "no PyQGIS"),
 ]
 
