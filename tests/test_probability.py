@@ -3,6 +3,7 @@
 import importlib.util
 import json
 import math
+import os
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -343,3 +344,27 @@ def test_probability_folder_that_is_a_file_stops_before_any_run(
     assert "probability: exists and is not a folder" in capsys.readouterr().err
     assert (tmp_path / "tiny" / "probability").read_text() == "mine"
     assert not (tmp_path / "tiny" / "cache").exists()
+
+
+@pytest.mark.slow
+def test_masks_from_a_dask_worker_equal_the_serial_ones(area_dir, tmp_path):
+    from distributed import Client
+
+    from landlab_dipm.study import local_cluster
+
+    grid = ParameterGrid.from_ranges({"manning_n": "0.05,0.2"})
+    area = study_area(area_dir)
+    serial = Sweep([area], grid, out_dir=tmp_path / "serial", threads=1, masks=True)
+    serial.run()
+    with local_cluster(1, silence_logs=50) as lc, Client(lc) as client:
+        dist = Sweep([area], grid, out_dir=tmp_path / "dask", client=client, masks=True)
+        dist.run()
+        pids = client.run(os.getpid)
+    assert dist.ran == 2 and os.getpid() not in pids.values()
+    for i, r in serial.results["tiny"].items():
+        assert dist.results["tiny"][i]["masks"] == r["masks"]
+    # and from the cache, in a new sweep, without running anything
+    again = Sweep([area], grid, out_dir=tmp_path / "dask", masks=True)
+    again.run()
+    assert again.ran == 0 and again.cached == 2
+    assert again.results["tiny"] == dist.results["tiny"]
