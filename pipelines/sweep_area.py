@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PROG = "sweep_area.py"
 
 
-RANGE_OPTIONS = ("--manning-n", "--critical-angle", "--effect-param")
+RANGE_OPTIONS = ("--manning-n", "--critical-angle", "--k0", "--effect-param")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -84,6 +84,13 @@ def parse_args(argv):
         default=None,
         metavar="RANGE",
         help="critical deposition angle i_cr values, degrees (default 2:12:6)",
+    )
+    ap.add_argument(
+        "--k0",
+        default=None,
+        metavar="RANGE",
+        help="static earth pressure K0 values, e.g. 0.3:0.7:3 (default: not "
+        "swept, 0.5 or area.toml [dipm])",
     )
     ap.add_argument(
         "--effect",
@@ -168,7 +175,8 @@ def parse_args(argv):
             if value is not None:
                 ap.error(f"{option} needs --ensemble")
     else:
-        drop = [o for o in RANGE_OPTIONS[:2] if getattr(args, o[2:].replace("-", "_"))]
+        grid_options = [o for o in RANGE_OPTIONS if o != "--effect-param"]
+        drop = [o for o in grid_options if getattr(args, o[2:].replace("-", "_"))]
         drop += ["--effect-param"] * bool(args.effect_param)
         drop += ["--search"] * args.search
         if drop:
@@ -198,14 +206,15 @@ def _design(args):
         return EnsembleDesign.from_ranges(
             args.ensemble, args.runs, seed=seed, effects=args.effect
         )
+    ranges = {
+        "manning_n": args.manning_n or DEFAULT_RANGES["manning_n"],
+        "critical_angle_deg": args.critical_angle
+        or DEFAULT_RANGES["critical_angle_deg"],
+    }
+    if args.k0 is not None:
+        ranges["k0"] = args.k0
     return ParameterGrid.from_ranges(
-        {
-            "manning_n": args.manning_n or DEFAULT_RANGES["manning_n"],
-            "critical_angle_deg": args.critical_angle
-            or DEFAULT_RANGES["critical_angle_deg"],
-        },
-        effects=args.effect,
-        effect_params=effect_ranges(args.effect_param),
+        ranges, effects=args.effect, effect_params=effect_ranges(args.effect_param)
     )
 
 
@@ -339,6 +348,12 @@ def _print_calibration(name, cal, sweep):
         f"{r['manning_n'][1]:.3g}, i_cr {r['critical_angle_deg'][0]:.3g}-"
         f"{r['critical_angle_deg'][1]:.3g} deg"
     )
+    if cal.get("unbracketed"):
+        print(
+            "  optimum NOT bracketed: best on the grid's "
+            + ", ".join(f"{side} {n} edge" for n, side in cal["unbracketed"].items())
+            + "; extend the range there"
+        )
     print(f"  {sweep.folder(name)}/")
 
 
