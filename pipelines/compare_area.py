@@ -1,93 +1,14 @@
-"""Add an effect and watch the error fall: baseline against extended model.
+"""Baseline against the model with an effect (``dipm compare``).
 
-    python pipelines/compare_area.py horonai \\
-        --effect water_uptake:covariate=wetness,threshold=0.58,reduction=0.65
-    python pipelines/compare_area.py horonai --effect mymodule:MyEffect:k=2 --out DIR
+    python pipelines/compare_area.py --help
 
-Calibrates the baseline and the baseline plus the effect(s) the same way (the
-same search over the same (n, i_cr) grid, effect parameters as given) and
-writes comparison.md, comparison.json, ladder.png, error_maps.png and
-per_failure.png into DIR (default outputs/<area>/comparison/). A class of your
-own is named module:Class[:param=value,...]; its module must be importable
-(on the Dask workers too: run from the folder that holds it, or --serial).
-Runs are cached with diagnose_area.py's, so the baseline is not run again.
+The command lives in :mod:`landlab_dipm.cli.compare`; this script and the
+installed ``dipm`` command call the same ``main``.
 """
 
-import argparse
 import sys
-from contextlib import ExitStack
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_area import add_common, make_runner, resolve  # noqa: E402
-
-PROG = "compare_area.py"
-
-
-def main(argv=None):
-    ap = argparse.ArgumentParser(
-        prog=PROG,
-        description=__doc__.split("\n\n")[0],
-        epilog=__doc__.split("\n\n", 1)[1],
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    add_common(ap)
-    ap.add_argument(
-        "--effect",
-        action="append",
-        required=True,
-        metavar="SPEC",
-        help="effect to add, NAME[:param=value,...] or module:Class[:...] (repeatable)",
-    )
-    args = ap.parse_args(argv)
-    if args.folds < 2:
-        ap.error("--folds must be at least 2")
-    if "" not in sys.path:
-        sys.path.insert(0, "")  # module:Class specs may name a module here
-    from landlab_dipm.diagnostics import compare, write_comparison
-    from landlab_dipm.effects.registry import make_effect
-
-    try:
-        effects = [make_effect(spec) for spec in args.effect]
-        folder, name, cache = resolve(args)
-        out = args.out or Path("outputs") / name / "comparison"
-        with ExitStack() as stack:
-            runner, _ = make_runner(args, stack, folder, cache)
-            comp = compare(
-                folder,
-                effects,
-                runner,
-                folds=args.folds,
-                allow_outside=args.allow_outside,
-            )
-        write_comparison(out, comp)
-    except (ValueError, TypeError, OSError) as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; finished runs are in the cache", file=sys.stderr)
-        return 130
-    d = comp.as_dict()
-    b, e = d["baseline"], d["extended"]
-    print(
-        f"area {name}: baseline {b['accuracy_index']:.1f} % (n = "
-        f"{b['parameters']['manning_n']:g}, i_cr = "
-        f"{b['parameters']['critical_angle_deg']:g} deg) -> extended "
-        f"{e['accuracy_index']:.1f} % (n = {e['parameters']['manning_n']:g}, "
-        f"i_cr = {e['parameters']['critical_angle_deg']:g} deg): "
-        f"{d['gain']:+.1f} points"
-    )
-    cv = d["cross_validation"]
-    if cv:
-        print(
-            f"cross-validated over failures: {cv['cv_gain']:+.1f} points "
-            f"({'significant' if cv['significant'] else 'not significant'})"
-        )
-    print(
-        f"{d['runs']} runs, {d['seconds'] / 60:.1f} min; report in {out}/comparison.md"
-    )
-    return 0
-
+from landlab_dipm.cli.compare import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -18,14 +18,17 @@ DEPTH_COLUMN = "depth_m"
 
 
 def default_samples_dir():
-    """The repository's ``data_samples/`` folder (``landlab_dipm/../data_samples``).
+    """The shipped sample areas: ``landlab_dipm/data_samples``.
+
+    Package data, so an installed package finds them too; in a checkout
+    ``data_samples/`` at the repository root is a link to this folder.
 
     Examples
     --------
-    >>> default_samples_dir().name
-    'data_samples'
+    >>> default_samples_dir().name, default_samples_dir().parent.name
+    ('data_samples', 'landlab_dipm')
     """
-    return Path(__file__).resolve().parents[2] / "data_samples"
+    return Path(__file__).resolve().parents[1] / "data_samples"
 
 
 @dataclass

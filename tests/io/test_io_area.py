@@ -96,9 +96,11 @@ def test_unknown_area_name_lists_shipped(make_area, tmp_path):
     )
 
 
-def test_default_samples_dir_is_the_repos():
+def test_default_samples_dir_is_package_data_linked_from_the_repo():
     repo = Path(__file__).resolve().parents[2]
-    assert default_samples_dir() == repo / "data_samples"
+    assert default_samples_dir() == repo / "landlab_dipm" / "data_samples"
+    assert (repo / "data_samples").resolve() == default_samples_dir()
+    assert (default_samples_dir() / "tomisato" / "area.toml").is_file()
 
 
 # --- bad input, one case each: the message names the file and the problem ----

@@ -1,4 +1,4 @@
-"""Command-line pieces the pipelines share: where the runs go.
+"""Command-line options the Dask-backed commands share: where the runs go.
 
 ``sweep_area.py``, ``diagnose_area.py`` and ``compare_area.py`` send their
 runs to a Dask scheduler, an embedded :func:`~landlab_dipm.study.local_cluster`
@@ -51,7 +51,7 @@ def start_client(args, stack):
         return None
     from distributed import Client
 
-    from .study import local_cluster
+    from ..study import local_cluster
 
     if args.scheduler:
         return stack.enter_context(Client(args.scheduler))

@@ -1,0 +1,15 @@
+"""The ``dipm`` command line: one module per subcommand, and shared options.
+
+``dipm run-area``, ``dipm sweep``, ``dipm diagnose``, ``dipm compare``,
+``dipm make-area`` and ``dipm make-samples`` (:mod:`landlab_dipm.cli.main`)
+call the ``main`` of :mod:`.run_area`, :mod:`.sweep`, :mod:`.diagnose`,
+:mod:`.compare`, :mod:`.make_area` and :mod:`.make_samples`; the scripts
+``pipelines/*.py`` call the same functions, so both spellings take the same
+arguments and do the same thing. :func:`add_cluster_options` and
+:func:`start_client` (:mod:`.cluster`) are the options the Dask-backed
+commands share.
+"""
+
+from .cluster import add_cluster_options, start_client
+
+__all__ = ["add_cluster_options", "start_client"]

@@ -1,0 +1,180 @@
+"""Run the DIPM on one study area end to end.
+
+    dipm run-area tomisato
+    dipm run-area path/to/area --manning-n 0.08 --critical-angle 7
+
+(``python pipelines/run_area.py`` takes the same arguments.)
+
+Loads the area (a name under data_samples/ or a folder in the study-area
+format), seeds soil columns from its failure polygons, runs until the flow
+rests, writes GeoTIFFs, a GeoPackage, scores.json and map.png into
+outputs/<area>/, and prints the confusion matrix and accuracy index.
+"""
+
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+from .common import command_parser
+
+PROG = "run_area.py"
+
+
+def parse_args(argv, prog=PROG):
+    ap = command_parser(prog, __doc__, epilog=False)
+    ap.add_argument(
+        "area", nargs="?", help="name under data_samples/ or path to an area folder"
+    )
+    ap.add_argument(
+        "--reproduce",
+        type=Path,
+        metavar="MANIFEST",
+        help="re-run the run of outputs/X/manifest.json and check the "
+        "rasters come out bit-identical",
+    )
+    ap.add_argument(
+        "--manning-n",
+        type=float,
+        default=None,
+        help="Manning's n (s m^-1/3); default 0.1 or area.toml [dipm]",
+    )
+    ap.add_argument(
+        "--critical-angle",
+        type=float,
+        default=None,
+        help="critical deposition angle i_cr (degrees); default 6",
+    )
+    ap.add_argument(
+        "--spacing",
+        type=float,
+        default=None,
+        help="particle spacing d0 (m); default half the DEM cell",
+    )
+    ap.add_argument(
+        "--max-time", type=float, default=None, help="longest simulated time (s)"
+    )
+    ap.add_argument(
+        "--effect",
+        action="append",
+        default=[],
+        metavar="SPEC",
+        help="add an effect NAME[:param=value,...] or module:Class (repeatable)",
+    )
+    ap.add_argument(
+        "--out", type=Path, default=None, help="output folder (default outputs/<area>)"
+    )
+    ap.add_argument(
+        "--allow-outside",
+        action="store_true",
+        help="let area.toml name files outside the area folder",
+    )
+    ap.add_argument(
+        "--tracks",
+        choices=("all", "decimated", "none"),
+        default="decimated",
+        help="particle tracks in results.gpkg: every recorded vertex, a bounded "
+        "number (default: at most 1000 tracks and 50,000 vertices), or none",
+    )
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    if (args.area is None) == (args.reproduce is None):
+        ap.error("give an AREA or --reproduce MANIFEST (not both)")
+    return args
+
+
+def main(argv=None, prog=PROG):
+    """Run the command; returns the exit code."""
+    args = parse_args(argv, prog)
+    from ..workflow import reproduce, run_area
+
+    bar = None
+
+    def progress(dipm):
+        nonlocal bar
+        if args.quiet:
+            return
+        if bar is None:
+            bar = tqdm(
+                total=round(dipm.parameters["max_time"]),
+                unit="s sim",
+                desc="DIPM",
+                leave=False,
+            )
+        bar.n = min(round(dipm.time), bar.total)
+        moving = int((abs(dipm.particles.vx) + abs(dipm.particles.vy) > 0).sum())
+        bar.set_postfix(moving=moving, refresh=False)
+        bar.refresh()
+
+    identical = None
+    try:
+        if args.reproduce is not None:
+            res, identical = reproduce(
+                args.reproduce, out_dir=args.out, progress=progress
+            )
+        else:
+            effects = []
+            if args.effect:
+                from ..effects.registry import make_effect
+
+                effects = [make_effect(spec) for spec in args.effect]
+            res = run_area(
+                args.area,
+                out_dir=args.out,
+                effects=effects,
+                progress=progress,
+                allow_outside=args.allow_outside,
+                tracks=args.tracks,
+                manning_n=args.manning_n,
+                critical_angle_deg=args.critical_angle,
+                spacing=args.spacing,
+                max_time=args.max_time,
+            )
+    except (ValueError, TypeError, OSError) as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(
+            f"{prog}: interrupted; previous outputs left as they were",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        if bar is not None:
+            bar.close()
+    dipm, s, t = res.component, res.summary, res.timings
+    p = res.parameters
+    print(
+        f"area {res.area.name}: n = {p['manning_n']:g}, "
+        f"i_cr = {p['critical_angle_deg']:g} deg, d0 = {p['spacing']:g} m, "
+        f"{dipm.particles.size + dipm.n_removed} columns, "
+        f"{res.area.failures.shape[0]} failures"
+    )
+    print(
+        f"flow {'rested' if dipm.at_rest else 'still moving'} after "
+        f"{dipm.time:.0f} s simulated ({dipm.n_steps} steps); "
+        f"outflow {dipm.outflow_volume:.0f} m3"
+    )
+    if s is not None:
+        c = s["confusion"]
+        print(f"{'':10}{'observed':>10}{'not obs.':>10}")
+        print(f"{'simulated':10}{c['tp']:>10}{c['fp']:>10}")
+        print(f"{'not sim.':10}{c['fn']:>10}{c['tn']:>10}")
+        print(
+            f"accuracy index TP/(TP+FP+FN) = {s['accuracy_index']:.1f} %   "
+            f"(precision {s['precision']:.2f}, recall {s['recall']:.2f}, "
+            f"kappa {s['kappa']:.2f})"
+        )
+    else:
+        print("no observed area in area.toml: nothing to score")
+    print("time: " + ", ".join(f"{k[:-2]} {v:.1f} s" for k, v in t.items()))
+    print(f"outputs in {res.out_dir}/")
+    if identical is not None:
+        same = all(identical.values()) and bool(identical)
+        for name, ok in sorted(identical.items()):
+            print(f"  {name}: {'bit-identical' if ok else 'DIFFERS'}")
+        print(
+            "reproduced: " + ("all rasters bit-identical" if same else "rasters differ")
+        )
+        return 0 if same else 1
+    return 0
