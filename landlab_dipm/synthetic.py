@@ -14,7 +14,7 @@ A synthetic area is made in five steps, each deterministic from its seed:
    area; :func:`degrade_mask` and :func:`mask_to_polygons` turn it into what a
    human mapper would have drawn (smoothed outline, a cell of misregistration,
    holes filled).
-5. :func:`make_area` writes it all as a study-area folder (``AREA_FORMAT.md``).
+5. :func:`make_area` writes it all as a study-area folder (``docs/area_format.md``).
    The hidden effect is named only in ``truth.json``, never in ``area.toml``.
 
 Two-dimensional arrays here are in node order: ``a.ravel()`` is a Landlab node
@@ -1163,7 +1163,7 @@ def make_area(
     score_baseline=True,
     covariate_options=None,
 ):
-    """Write a whole synthetic study area folder (``AREA_FORMAT.md``).
+    """Write a whole synthetic study area folder (``docs/area_format.md``).
 
     ``area.toml``, ``dem.tif`` (float32), ``failures.gpkg``,
     ``observed.gpkg``, ``covariates/*.tif`` (land cover with its colour table

@@ -1,4 +1,4 @@
-"""Load a whole study area (``AREA_FORMAT.md``) into a grid and GeoDataFrames."""
+"""Load a whole study area (``docs/area_format.md``) into a grid and GeoDataFrames."""
 
 import warnings
 from dataclasses import dataclass, field

@@ -1,4 +1,4 @@
-"""Read and validate a study area's ``area.toml`` (see ``AREA_FORMAT.md``).
+"""Read and validate a study area's ``area.toml`` (see ``docs/area_format.md``).
 
 Only the keys of the format are accepted, plus one optional free-form table
 ``[dipm]`` of model parameters (returned as ``extra["dipm"]`` and validated by

@@ -1,4 +1,4 @@
-"""Build a study-area folder (``AREA_FORMAT.md``) from grids and vectors.
+"""Build a study-area folder (``docs/area_format.md``) from grids and vectors.
 
 The library side of ``pipelines/make_area.py``. Inputs:
 
@@ -439,7 +439,7 @@ def _readme(name, description, *, command, notes, crs_line, inputs, files, summa
     if description:
         out += [description, ""]
     out += [
-        "A study-area folder in the format of `AREA_FORMAT.md`, built by "
+        "A study-area folder in the format of `docs/area_format.md`, built by "
         "`pipelines/make_area.py`.",
         "",
         "## CRS",

@@ -196,7 +196,7 @@ def test_covariate_units(tmp_path):
 
 
 def test_shipped_format_example_parses(make_area):
-    # The example of AREA_FORMAT.md, as the fixture writes it.
+    # The example of docs/area_format.md, as the fixture writes it.
     assert "[covariates.landcover]" in AREA_TOML
     assert load_config(make_area()).covariates["landcover"].kind == "categorical"
 
