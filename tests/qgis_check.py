@@ -157,6 +157,13 @@ class Checker:
         info["crs"] = layer.crs().authid()
         info["features"] = layer.featureCount()
         info["geometry"] = layer.geometryType()
+        from qgis.core import QgsWkbTypes
+
+        info["wkb_type"] = QgsWkbTypes.displayString(layer.wkbType())
+        info["has_m"] = QgsWkbTypes.hasM(layer.wkbType())
+        info["datetime_fields"] = [
+            f.name() for f in layer.fields() if f.typeName().lower() == "datetime"
+        ]
         if info["crs"] != self.ref_crs:
             self.fail(f"{gpkg.name}|{name}", f"CRS {info['crs']}, not {self.ref_crs}")
         if info["features"]:

@@ -128,6 +128,10 @@ def test_outputs_open_style_and_render_in_qgis(run):
     for name, info in summary["vectors"].items():
         assert info["valid"] and info["crs"] == crs, name
     assert summary["vectors"]["particle_tracks"]["features"] > 0
+    # time at every vertex: QGIS reads the M values and the date-time field
+    tracks = summary["vectors"]["particle_tracks"]
+    assert tracks["has_m"] and tracks["wkb_type"] == "LineStringM", tracks
+    assert summary["vectors"]["particle_positions"]["datetime_fields"] == ["time"]
     assert png.is_file() and summary["png"] == str(png)
     image = matplotlib.image.imread(png)
     colours = np.unique(image[..., :3].reshape(-1, 3), axis=0)
