@@ -97,3 +97,12 @@ def test_ramp_qml_refuses_bad_maximum(tmp_path):
 def test_nice_maximum_rounds_up():
     """Hand-picked: 3.1 -> 5, 0.026 -> 0.05, 1 -> 1, 251 -> 500."""
     assert [nice_maximum(v) for v in (3.1, 0.026, 1.0, 251.0)] == [5, 0.05, 1, 500]
+
+
+def test_plain_tiled_geotiff_is_not_a_cog(tmp_path):
+    """The control: the same data as a tiled GTiff with overviews built after
+    the image (write_geotiff without cog) fails the validator."""
+    geo = _geo(300, 520)
+    out = write_geotiff(tmp_path / "p.tif", np.linspace(0, 5, 300 * 520), geo)
+    valid, errors, _ = cog_validate(str(out), quiet=True)
+    assert not valid and errors
