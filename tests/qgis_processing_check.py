@@ -12,7 +12,8 @@ The plugin is loaded from qgis_plugin/ as QGIS loads it (``classFactory``),
 its provider registered, and every job run with ``processing.run``. Prints a
 JSON summary: the provider's algorithms with their declared parameters and
 outputs, and per job either its ``outputs`` or its ``error`` (the message of
-the QgsProcessingException). Exits 2 when QGIS or the plugin cannot start.
+the QgsProcessingException). Exits non-zero, with Python's traceback, when
+QGIS or the plugin cannot start.
 """
 
 import json
