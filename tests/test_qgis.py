@@ -112,12 +112,26 @@ def test_outputs_open_style_and_render_in_qgis(run):
     for name in ("error_classes.tif", "affected.tif"):
         info = summary["rasters"][name]
         assert info["style"]["ok"] and info["renderer"] == "paletted", name
+    for name, units in (
+        ("max_flow_depth.tif", "m"),
+        ("max_speed.tif", "m/s"),
+        ("deposit_thickness.tif", "m"),
+    ):
+        info = summary["rasters"][name]
+        assert info["style"]["ok"], name
+        assert info["renderer"] == "singlebandpseudocolor", name
+        assert info["zero_transparent"], name
+        assert all(i["label"].endswith(f" {units}") for i in info["ramp"]), name
     labels = [c["label"] for c in summary["rasters"]["error_classes.tif"]["classes"]]
     assert labels == ["TP", "FP", "FN", "TN"]
     assert {"failures", "particle_tracks", "observed"} <= set(summary["vectors"])
     for name, info in summary["vectors"].items():
         assert info["valid"] and info["crs"] == crs, name
     assert summary["vectors"]["particle_tracks"]["features"] > 0
+    # time at every vertex: QGIS reads the M values and the date-time field
+    tracks = summary["vectors"]["particle_tracks"]
+    assert tracks["has_m"] and tracks["wkb_type"] == "LineStringM", tracks
+    assert summary["vectors"]["particle_positions"]["datetime_fields"] == ["time"]
     assert png.is_file() and summary["png"] == str(png)
     image = matplotlib.image.imread(png)
     colours = np.unique(image[..., :3].reshape(-1, 3), axis=0)

@@ -10,6 +10,7 @@ import numpy as np
 import pyogrio
 import pytest
 import rasterio
+from rio_cogeo.cogeo import cog_validate
 
 from landlab_dipm.workflow import run_area
 
@@ -44,7 +45,21 @@ def test_outputs_complete_and_georeferenced(result):
             assert src.nodata is not None
             assert src.compression.name.lower() == "deflate"
             assert src.profile["tiled"]
-            assert src.overviews(1), name
+            assert src.tags(ns="IMAGE_STRUCTURE")["LAYOUT"] == "COG", name
+            assert src.descriptions[0] and src.units[0], name
+        valid, errors, _ = cog_validate(str(out / f"{name}.tif"), quiet=True)
+        assert valid and not errors, (name, errors)
+    for name, units in (
+        ("max_flow_depth", "m"),
+        ("max_speed", "m/s"),
+        ("deposit_thickness", "m"),
+    ):
+        with rasterio.open(out / f"{name}.tif") as src:
+            assert src.units == (units,)
+        qml = (out / f"{name}.qml").read_text()
+        assert 'type="singlebandpseudocolor"' in qml
+        assert 'min="0" max="0" percentTransparent="100"' in qml
+        assert f'label="0 {units}"' in qml
     with rasterio.open(out / "error_classes.tif") as src:
         assert src.dtypes[0] == "uint8" and src.colormap(1)[1][:3] == (26, 150, 65)
     assert (out / "error_classes.qml").read_text().startswith("<!DOCTYPE qgis")
@@ -56,9 +71,17 @@ def test_outputs_complete_and_georeferenced(result):
         "false_positive",
         "false_negative",
     } <= layers
-    tracks = gpd.read_file(out / "results.gpkg", layer="particle_tracks")
+    with pytest.warns(UserWarning, match="Measured"):  # pyogrio reads M as 2D
+        tracks = gpd.read_file(out / "results.gpkg", layer="particle_tracks")
     assert len(tracks) > 0 and tracks.crs == crs
     assert tracks.geometry.geom_type.eq("LineString").all()
+    assert (tracks["t_end_s"] > tracks["t_start_s"]).all()
+    positions = gpd.read_file(out / "results.gpkg", layer="particle_positions")
+    assert positions["time"].dtype.kind == "M" and positions["t_s"].min() == 0.0
+    assert set(positions["pid"]) == set(tracks["pid"])
+    fp = gpd.read_file(out / "results.gpkg", layer="false_positive")
+    assert {"landcover_majority", "landcover_majority_share"} <= set(fp.columns)
+    assert "landcover_mean" not in fp.columns
     assert (out / "map.png").stat().st_size > 10_000
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
 
@@ -115,6 +138,8 @@ def test_cli_runs_and_prints_accuracy(tmp_path):
             "0.2",
             "--critical-angle",
             "8",
+            "--tracks",
+            "none",
             "--quiet",
         ],
         capture_output=True,
@@ -127,6 +152,9 @@ def test_cli_runs_and_prints_accuracy(tmp_path):
     s = json.loads((out / "scores.json").read_text())
     assert s["parameters"]["manning_n"] == 0.2
     assert s["parameters"]["critical_angle_deg"] == 8.0
+    layers = {name for name, _ in pyogrio.list_layers(out / "results.gpkg")}
+    assert "failures" in layers and "particle_tracks" not in layers
+    assert "particle_positions" not in layers
 
 
 def test_cli_help():
