@@ -54,7 +54,26 @@ def add_common(ap):
         action="store_true",
         help="let area.toml name files outside the area folder",
     )
+    ap.add_argument(
+        "--k0",
+        type=float,
+        default=None,
+        help="static earth pressure K0 of every run (default 0.5 or area.toml "
+        "[dipm]); n and i_cr are calibrated",
+    )
+    ap.add_argument(
+        "--affected-depth",
+        type=float,
+        default=None,
+        help="affected once the flow is this deep (m; default 0.1 or area.toml)",
+    )
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def fixed_parameters(args):
+    """The model parameters the options hold fixed for every run."""
+    named = {"k0": args.k0, "affected_depth": args.affected_depth}
+    return {k: v for k, v in named.items() if v is not None}
 
 
 def make_runner(args, stack, folder, cache):
@@ -70,6 +89,7 @@ def make_runner(args, stack, folder, cache):
         client=client,
         allow_outside=args.allow_outside,
         progress=not args.quiet,
+        fixed=fixed_parameters(args),
     )
     return runner, client
 

@@ -316,6 +316,9 @@ class Runner:
         parallel, on Dask, use the cores better).
     progress : bool
         Show a progress bar (tqdm, on stderr) over the runs of each batch.
+    fixed : dict, optional
+        Model parameters held for every run (e.g. ``{"k0": 0.4}``); a job's
+        own parameters take precedence.
 
     Attributes
     ----------
@@ -336,8 +339,10 @@ class Runner:
         allow_outside=False,
         threads=None,
         progress=False,
+        fixed=None,
     ):
         self.area_path = str(Path(area_path).resolve())
+        self.fixed = dict(fixed or {})
         self.allow_outside = allow_outside
         self.hashes = input_hashes(self.area_path, allow_outside=allow_outside)
         self.cache = RunCache(cache_dir)
@@ -371,7 +376,7 @@ class Runner:
         """
         prepared = []
         for params, effects in jobs:
-            params = tidy_params(params)
+            params = tidy_params({**self.fixed, **params})
             effects = canonical_effects(effects)
             prepared.append((self.key(params, effects), params, effects))
         todo = {}

@@ -54,6 +54,19 @@ def test_runner_caches_and_counts(tiny, tmp_path):
     assert fresh.ran == 0 and fresh.cached == 1
 
 
+def test_runner_holds_fixed_parameters_for_every_run(tiny, tmp_path):
+    # --k0 of diagnose/compare: every run gets it, a job's own value wins
+    runner = Runner(tiny, tmp_path / "cache", fixed={"k0": 0.3})
+    base = {"manning_n": 0.1, "critical_angle_deg": 6.0}
+    held, own = runner.run([(base, ()), ({**base, "k0": 0.7}, ())])
+    assert held["parameters"]["k0"] == 0.3
+    assert own["parameters"]["k0"] == 0.7
+    other = Runner(tiny, tmp_path / "cache")
+    plain = other.run([(base, ())])[0]
+    assert plain["parameters"]["k0"] == 0.5  # the default: not the held run
+    assert other.ran == 1 and other.cached == 0
+
+
 def test_an_effect_may_read_a_dem_derived_covariate(tiny, tmp_path):
     spec = "water_uptake:covariate=twi,threshold=8,rate=0.2,reduction=0.8"
     params = {"manning_n": 0.1, "critical_angle_deg": 6.0}
