@@ -182,6 +182,7 @@ def main(argv=None, prog=PROG):
             f"(precision {s['precision']:.2f}, recall {s['recall']:.2f}, "
             f"kappa {s['kappa']:.2f})"
         )
+        print("as r.avaflow reports it: " + _peer_scores(s))
     else:
         print("no observed area in area.toml: nothing to score")
     print("time: " + ", ".join(f"{k[:-2]} {v:.1f} s" for k, v in t.items()))
@@ -195,3 +196,12 @@ def main(argv=None, prog=PROG):
         )
         return 0 if same else 1
     return 0
+
+
+def _peer_scores(s):
+    """``CSI 0.74, HSS 0.83, D2PC 0.16, FoC 0.98`` (``n/a`` where undefined)."""
+    names = {"csi": "CSI", "hss": "HSS", "d2pc": "D2PC", "foc": "FoC"}
+    return ", ".join(
+        f"{label} {'n/a' if s.get(key) is None else format(s[key], '.2f')}"
+        for key, label in names.items()
+    )

@@ -368,11 +368,19 @@ def write_geopackage(path, layers):
         raise ValueError(f"{path}: no layers to write")
     with atomic_path(path) as tmp:
         for name, gdf in layers.items():
-            if len(gdf) and shapely.has_m(gdf.geometry.values).any():
+            if _is_measured(gdf):
                 _write_measured_layer(tmp, name, gdf)
             else:
                 gdf.to_file(tmp, layer=name, driver="GPKG", engine="pyogrio")
     return Path(path)
+
+
+def _is_measured(gdf):
+    """Whether a layer holds measured geometries (``LINESTRING M`` ...)."""
+    geoms = getattr(gdf, "geometry", None)
+    if geoms is None or not len(geoms):
+        return False
+    return bool(shapely.has_m(np.asarray(geoms.values)).any())
 
 
 def _write_measured_layer(path, name, gdf):

@@ -149,6 +149,7 @@ def test_cli_runs_and_prints_accuracy(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     assert "accuracy index" in r.stdout
+    assert "as r.avaflow reports it: CSI " in r.stdout
     s = json.loads((out / "scores.json").read_text())
     assert s["parameters"]["manning_n"] == 0.2
     assert s["parameters"]["critical_angle_deg"] == 8.0
