@@ -1294,7 +1294,7 @@ def make_area(
         covariates=list(area.covariates),
         params=params,
     )
-    with OutputFolder(out_dir) as work:
+    with OutputFolder(out_dir, content="area") as work:
         _write_rasters(work, terrain, area.covariates)
         write_geopackage(work / "failures.gpkg", {"failures": area.failures})
         write_geopackage(work / "observed.gpkg", {"observed": observed_frame})

@@ -14,8 +14,10 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from .balance import mass_balance
 from .component import DepthIntegratedParticleMethod
 from .io import OutputFolder, load_area, write_geopackage, write_geotiff, write_qml
+from .io.outdir import check_output_dir, marker
 from .io.writers import atomic_path
 from .manifest import build_manifest, sha256_file, utc_now
 from .plotting import plot_error_classes, plot_runout_map
@@ -101,6 +103,7 @@ class RunResult:
     classes: np.ndarray | None = None
     timings: dict = field(default_factory=dict)
     out_dir: Path | None = None
+    mass_balance: dict | None = None
 
 
 def seed_particles(area, spacing):
@@ -208,19 +211,33 @@ _RASTERS = {
 
 
 def write_outputs(
-    out_dir, area, dipm, simulated, summary, classes, *, extra=None, manifest=None
+    out_dir,
+    area,
+    dipm,
+    simulated,
+    summary,
+    classes,
+    *,
+    extra=None,
+    manifest=None,
+    force=False,
 ):
     """Write rasters, GeoPackage, scores and maps into ``out_dir`` atomically.
 
     The folder is filled as a hidden sibling and swapped in at the end, so a
     failure at any point leaves the previous outputs as they were. With
     ``manifest`` (a dict), ``manifest.json`` is written last, with the SHA-256
-    of every raster and the end time.
+    of every raster, the end time and the files written (``tool``, ``files``:
+    what marks the folder as this tool's output, see
+    :mod:`landlab_dipm.io.outdir`). ``force`` replaces a folder holding files
+    this tool did not write; the area's own folder is refused even so.
     """
     geo = area.geo
     at = dipm.grid.at_node
     valid = np.isfinite(at["topographic__elevation"])
-    with OutputFolder(out_dir) as tmp:
+    with OutputFolder(
+        out_dir, force=force, areas=[area.config.root], kind="run"
+    ) as tmp:
         tmp = Path(tmp)
         for fname, (field_name, dtype, nodata, desc) in _RASTERS.items():
             values = np.where(valid, at[field_name], nodata)
@@ -308,6 +325,9 @@ def write_outputs(
                 f.name: sha256_file(f) for f in sorted(tmp.glob("*.tif"))
             }
             manifest["finished"] = utc_now()
+            manifest.update(
+                marker("run", [f.name for f in tmp.iterdir() if f.is_file()])
+            )
             with atomic_path(tmp / "manifest.json") as p:
                 Path(p).write_text(json.dumps(manifest, indent=2, allow_nan=False))
     return Path(out_dir)
@@ -322,7 +342,7 @@ def effect_spec(effect):
     return effect_to_spec(effect)
 
 
-def reproduce(manifest_path, *, out_dir=None, progress=None):
+def reproduce(manifest_path, *, out_dir=None, progress=None, force=False):
     """Re-run the run a manifest describes and compare its rasters.
 
     Returns
@@ -352,6 +372,7 @@ def reproduce(manifest_path, *, out_dir=None, progress=None):
         effects=effects,
         progress=progress,
         allow_outside=True,
+        force=force,
         **params,
     )
     new = json.loads((Path(out_dir) / "manifest.json").read_text())["outputs"]
@@ -379,9 +400,15 @@ def run_area(
     progress=None,
     samples_dir=None,
     allow_outside=False,
+    force=False,
     **overrides,
 ):
     """Load an area, run the DIPM, score it and write everything.
+
+    The output folder is checked before the simulation
+    (:func:`~landlab_dipm.io.outdir.check_output_dir`): a folder holding
+    files this tool did not write is refused unless ``force``, the area's own
+    folder always.
 
     Parameters
     ----------
@@ -404,6 +431,8 @@ def run_area(
     started = utc_now()
     area = load_area(name_or_path, samples_dir=samples_dir, allow_outside=allow_outside)
     params = model_parameters(area, **overrides)
+    out_dir = Path(out_dir) if out_dir is not None else Path("outputs") / area.name
+    check_output_dir(out_dir, force=force, areas=[area.config.root])
     t1 = time.perf_counter()
     timings["load_s"] = t1 - t0
     particles = seed_particles(area, params["spacing"])
@@ -416,18 +445,20 @@ def run_area(
     simulated = simulated_affected(area, dipm)
     t3 = time.perf_counter()
     timings["postprocess_s"] = t3 - t2
-    out_dir = Path(out_dir) if out_dir is not None else Path("outputs") / area.name
-    volume0 = float(dipm.particles.volume.sum() + dipm.outflow_volume)
+    balance = mass_balance(
+        dipm, float(np.sum(particles["volume"])), particles["x"].size
+    )
     extra = {
         "effects": [effect_spec(e) for e in effects],
         "run": {
             "simulated_time_s": dipm.time,
             "steps": dipm.n_steps,
             "at_rest": dipm.at_rest,
-            "n_particles": int(dipm.particles.size + dipm.n_removed),
-            "released_volume_m3": volume0,
-            "outflow_volume_m3": dipm.outflow_volume,
+            "n_particles": balance["n_columns"],
+            "released_volume_m3": balance["released_m3"],
+            "outflow_volume_m3": balance["outflow_m3"],
         },
+        "mass_balance": balance,
     }
     extra["timings"] = dict(timings)
     manifest = build_manifest(
@@ -438,7 +469,15 @@ def run_area(
         extra={"numba_threads": numba.get_num_threads(), "timings": timings},
     )
     write_outputs(
-        out_dir, area, dipm, simulated, summary, classes, extra=extra, manifest=manifest
+        out_dir,
+        area,
+        dipm,
+        simulated,
+        summary,
+        classes,
+        extra=extra,
+        manifest=manifest,
+        force=force,
     )
     timings["write_s"] = time.perf_counter() - t3
     timings["total_s"] = time.perf_counter() - t0
@@ -454,4 +493,5 @@ def run_area(
         classes=classes,
         timings=timings,
         out_dir=out_dir,
+        mass_balance=balance,
     )

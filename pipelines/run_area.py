@@ -16,6 +16,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 ROOT = Path(__file__).resolve().parents[1]
+PROG = "run_area.py"
 
 
 def parse_args(argv):
@@ -71,6 +72,9 @@ def parse_args(argv):
         help="let area.toml name files outside the area folder",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    from landlab_dipm.cli import add_output_options
+
+    add_output_options(ap)
     args = ap.parse_args(argv)
     if (args.area is None) == (args.reproduce is None):
         ap.error("give an AREA or --reproduce MANIFEST (not both)")
@@ -79,6 +83,15 @@ def parse_args(argv):
 
 def main(argv=None):
     args = parse_args(argv)
+    from landlab_dipm.cli import one_line_warnings
+
+    with one_line_warnings(PROG, verbose=args.verbose):
+        return _main(args)
+
+
+def _main(args):
+    from landlab_dipm.balance import balance_line
+    from landlab_dipm.cli import print_error
     from landlab_dipm.workflow import reproduce, run_area
 
     bar = None
@@ -103,7 +116,7 @@ def main(argv=None):
     try:
         if args.reproduce is not None:
             res, identical = reproduce(
-                args.reproduce, out_dir=args.out, progress=progress
+                args.reproduce, out_dir=args.out, progress=progress, force=args.force
             )
         else:
             effects = []
@@ -118,13 +131,14 @@ def main(argv=None):
                 progress=progress,
                 samples_dir=ROOT / "data_samples",
                 allow_outside=args.allow_outside,
+                force=args.force,
                 manning_n=args.manning_n,
                 critical_angle_deg=args.critical_angle,
                 spacing=args.spacing,
                 max_time=args.max_time,
             )
     except (ValueError, TypeError, OSError) as exc:
-        print(f"run_area.py: error: {exc}", file=sys.stderr)
+        print_error(PROG, exc, verbose=args.verbose)
         return 2
     except KeyboardInterrupt:
         print(
@@ -136,18 +150,19 @@ def main(argv=None):
         if bar is not None:
             bar.close()
     dipm, s, t = res.component, res.summary, res.timings
-    p = res.parameters
+    p, mb = res.parameters, res.mass_balance
     print(
         f"area {res.area.name}: n = {p['manning_n']:g}, "
         f"i_cr = {p['critical_angle_deg']:g} deg, d0 = {p['spacing']:g} m, "
-        f"{dipm.particles.size + dipm.n_removed} columns, "
+        f"{mb['n_columns']} columns, "
         f"{res.area.failures.shape[0]} failures"
     )
     print(
         f"flow {'rested' if dipm.at_rest else 'still moving'} after "
         f"{dipm.time:.0f} s simulated ({dipm.n_steps} steps); "
-        f"outflow {dipm.outflow_volume:.0f} m3"
+        f"outflow {mb['outflow_m3']:.0f} m3"
     )
+    print(balance_line(mb))
     if s is not None:
         c = s["confusion"]
         print(f"{'':10}{'observed':>10}{'not obs.':>10}")

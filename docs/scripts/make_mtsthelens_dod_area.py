@@ -37,7 +37,7 @@ def make(out):
     )
     scour = np.where(np.nan_to_num(dod) < 0.0, -np.nan_to_num(dod), 0.0)
     scour[area.failure_ids_at_node >= 0] = 0.0
-    with OutputFolder(out) as work:
+    with OutputFolder(out, content="area") as work:
         work = Path(work)
         for name in ("dem.tif", "failures.gpkg", "observed.gpkg", "SOURCE.md"):
             shutil.copy2(src / name, work / name)

@@ -816,7 +816,7 @@ def make_area(
         (DEM_NAME, f"elevation (m), {geo.nrows} x {geo.ncols} cells of {geo.dx:g} m"),
         (FAILURES_NAME, f"{_count(len(fails), 'failure polygon')} (layer `failures`)"),
     ]
-    with OutputFolder(out) as tmp:
+    with OutputFolder(out, content="area") as tmp:
         tmp = Path(tmp)
         _fill(tmp, geo, z, fails, obs_gdf, covariates, measured, attach, files)
         toml = _area_toml(

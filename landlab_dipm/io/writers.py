@@ -6,6 +6,7 @@ to a hidden temporary file in the same folder and moved into place with
 in at the end, the previous one being removed only once the new one is in place.
 """
 
+import json
 import math
 import os
 import re
@@ -329,13 +330,27 @@ def write_geopackage(path, layers):
 class OutputFolder:
     """Fill an output folder as a hidden sibling; swap it in on success.
 
-    On success the previous folder (if any) is renamed to a backup, the new one
-    renamed into place and the backup deleted; on failure the new folder is
-    deleted and the previous one stays as it was.
+    The folder is checked first (:func:`~.outdir.check_output_dir`): a
+    folder holding files this tool did not write is refused unless
+    ``force``, an area folder always. On success the sub-folders of the
+    previous output (``sweep/``, ``cache/``, ...) that the new one does not
+    write are moved into it, the previous folder is renamed to a backup, the
+    new one renamed into place and the backup (files this tool wrote) deleted;
+    on failure the new folder is deleted and the previous one stays as it was.
+    A folder without a ``manifest.json`` of its own gets one marking it as
+    this tool's output (``{"tool": "landlab-dipm", "kind": ..., "files": ...}``).
 
     Parameters
     ----------
     final_dir : path-like
+    force : bool, optional
+        Replace a non-empty folder that is not a previous output.
+    areas : sequence of path-like, optional
+        Area folders the output must neither be nor hold.
+    content : {"output", "area"}, optional
+        ``"area"`` for area folders (no marker; an area folder may be replaced).
+    kind : str, optional
+        What the folder holds, for the marker (default ``"output"``).
 
     Examples
     --------
@@ -346,27 +361,65 @@ class OutputFolder:
     ...         _ = (work / "a.txt").write_text("1")
     ...     inside = sorted(p.name for p in final.iterdir())
     ...     print(inside, len(list(final.parent.iterdir())))
-    ['a.txt'] 1
+    ['a.txt', 'manifest.json'] 1
     """
 
-    def __init__(self, final_dir):
+    def __init__(
+        self, final_dir, *, force=False, areas=(), content="output", kind=None
+    ):
         self.final = Path(final_dir)
+        self.force = force
+        self.areas = tuple(areas)
+        self.content = content
+        self.kind = kind or "output"
         self.tmp = None
 
     def __enter__(self):
-        if self.final.exists() and not self.final.is_dir():
-            raise NotADirectoryError(f"{self.final}: exists and is not a folder")
+        from .outdir import check_output_dir
+
+        self.final = check_output_dir(
+            self.final, force=self.force, areas=self.areas, content=self.content
+        )
         self.final.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = self.final.with_name(f".{self.final.name}.{_token()}.tmp")
         self.tmp.mkdir()
         return self.tmp
+
+    def _mark(self):
+        from .outdir import MANIFEST, marker
+
+        if self.content != "output" or (self.tmp / MANIFEST).exists():
+            return
+        files = [p.name for p in self.tmp.iterdir() if p.is_file()]
+        text = json.dumps(marker(self.kind, files), indent=2) + "\n"
+        with atomic_path(self.tmp / MANIFEST) as part:
+            part.write_text(text)
+
+    def _carry_over(self):
+        """Move the previous output's sub-folders the new one lacks into it."""
+        moved = []
+        if self.content != "output" or not self.final.is_dir():
+            return moved
+        for entry in sorted(self.final.iterdir()):
+            if entry.is_dir() and not (self.tmp / entry.name).exists():
+                os.replace(entry, self.tmp / entry.name)
+                moved.append(entry.name)
+        return moved
+
+    def _carry_back(self, moved):
+        for name in moved:
+            if (self.tmp / name).exists() and self.final.is_dir():
+                os.replace(self.tmp / name, self.final / name)
 
     def __exit__(self, exc_type, exc, tb):
         if exc_type is not None:
             shutil.rmtree(self.tmp, ignore_errors=True)
             return False
         backup = None
+        moved = []
         try:
+            self._mark()
+            moved = self._carry_over()
             if self.final.exists():
                 backup = self.final.with_name(f".{self.final.name}.{_token()}.old")
                 os.replace(self.final, backup)
@@ -374,6 +427,7 @@ class OutputFolder:
         except BaseException:
             if backup is not None and not self.final.exists():
                 os.replace(backup, self.final)
+            self._carry_back(moved)
             shutil.rmtree(self.tmp, ignore_errors=True)
             raise
         if backup is not None:

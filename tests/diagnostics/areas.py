@@ -235,7 +235,7 @@ def custom_area(folder, *, custom, seed, shape=(64, 64), n_failures=10, dx=10.0)
     units = dict(COVARIATE_UNITS)
     if layer_units is not None:
         units[layer_name] = layer_units
-    with OutputFolder(folder) as work:
+    with OutputFolder(folder, content="area") as work:
         work = Path(work)
         geo = terrain.geo
         write_geotiff(work / "dem.tif", terrain.elevation.ravel(), geo, dtype="float32")

@@ -215,33 +215,33 @@ def test_geopackage_failure_mid_write_keeps_previous(tmp_path):
 
 def test_output_folder_replaces_previous_on_success(tmp_path):
     final = tmp_path / "outputs" / "tiny"
-    final.mkdir(parents=True)
-    (final / "stale.txt").write_text("old")
+    with OutputFolder(final) as work:
+        (work / "stale.txt").write_text("old")
     with OutputFolder(final) as work:
         assert work.parent == final.parent and work.name.startswith(".tiny.")
         (work / "new.txt").write_text("new")
         assert (final / "stale.txt").exists()  # untouched until the end
-    assert listing(final) == ["new.txt"]
+    assert listing(final) == ["manifest.json", "new.txt"]
     assert listing(final.parent) == ["tiny"]
 
 
 def test_output_folder_failure_keeps_previous(tmp_path):
     final = tmp_path / "tiny"
-    final.mkdir()
-    (final / "depth.tif").write_text("previous run")
+    with OutputFolder(final) as work:
+        (work / "depth.tif").write_text("previous run")
     with pytest.raises(Boom):
         with OutputFolder(final) as work:
             write_geotiff(work / "depth.tif", np.ones(48), GEO)
             raise Boom("crash after the first file")
-    assert listing(final) == ["depth.tif"]
+    assert listing(final) == ["depth.tif", "manifest.json"]
     assert (final / "depth.tif").read_text() == "previous run"
     assert listing(tmp_path) == ["tiny"]
 
 
 def test_output_folder_swap_failure_restores_previous(tmp_path, monkeypatch):
     final = tmp_path / "tiny"
-    final.mkdir()
-    (final / "a.txt").write_text("previous")
+    with OutputFolder(final) as work:
+        (work / "a.txt").write_text("previous")
     real_replace = writers.os.replace
 
     def replace(src, dst):
@@ -260,7 +260,7 @@ def test_output_folder_swap_failure_restores_previous(tmp_path, monkeypatch):
 def test_output_folder_new(tmp_path):
     with OutputFolder(tmp_path / "a" / "b") as work:
         (work / "x").write_text("1")
-    assert listing(tmp_path / "a" / "b") == ["x"]
+    assert listing(tmp_path / "a" / "b") == ["manifest.json", "x"]
 
 
 def test_geotiff_written_on_a_non_grid_geo(tmp_path):
