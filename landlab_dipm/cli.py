@@ -27,8 +27,11 @@ __all__ = [
 ]
 
 
-def add_output_options(ap):
+def add_output_options(ap, *, force=True):
     """Add ``--force`` (replace a folder of someone else's files) and ``--verbose``.
+
+    Without ``force`` only ``--verbose`` (for a pipeline whose folders are
+    filled file by file and never replaced, such as a sweep).
 
     Examples
     --------
@@ -38,12 +41,13 @@ def add_output_options(ap):
     >>> args.force, args.verbose
     (True, False)
     """
-    ap.add_argument(
-        "--force",
-        action="store_true",
-        help="replace an output folder that holds files this tool did not write "
-        "(an area folder is never replaced)",
-    )
+    if force:
+        ap.add_argument(
+            "--force",
+            action="store_true",
+            help="replace an output folder that holds files this tool did not "
+            "write (an area folder is never replaced)",
+        )
     ap.add_argument(
         "--verbose",
         action="store_true",

@@ -479,6 +479,8 @@ def plot_heatmap(
     cbar_label="accuracy index (%)",
     vmin=None,
     vmax=None,
+    flagged=(),
+    flag_label="did not come to rest",
 ):
     """Score of a parameter sweep over two parameters (the paper's Fig. 4).
 
@@ -500,6 +502,9 @@ def plot_heatmap(
     cbar_label : str, optional
     vmin, vmax : float, optional
         Colour range; the range of ``z`` by default.
+    flagged : sequence of (x, y), optional
+        Points to cross out (runs not counted, e.g. still moving at the end),
+        with ``flag_label`` in the legend.
 
     Returns
     -------
@@ -559,6 +564,18 @@ def plot_heatmap(
             int(np.searchsorted(y_edges, by)) - 1,
             int(np.searchsorted(x_edges, bx)) - 1,
         )
+    flagged = [(float(x), float(y)) for x, y in flagged]
+    if flagged:
+        ax.plot(
+            [x for x, _ in flagged],
+            [y for _, y in flagged],
+            marker="x",
+            markersize=14,
+            color="red",
+            linestyle="none",
+            label=flag_label,
+        )
+        ax.legend(loc="upper right", fontsize=8, framealpha=0.8)
     if z.size <= MAX_ANNOTATED_CELLS:
         for j, y in enumerate(y_values):
             for i, x in enumerate(x_values):

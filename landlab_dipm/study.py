@@ -582,6 +582,25 @@ def _accuracy(result):
     return math.nan if value is None else float(value)
 
 
+def at_rest(result):
+    """False for a run that ended at ``max_time`` still moving.
+
+    Such a run's map is a snapshot of a moving flow, not a runout: it is shown
+    but never counted as calibrated or near-best.
+
+    Examples
+    --------
+    >>> at_rest({"at_rest": False}), at_rest({"at_rest": True}), at_rest({})
+    (False, True, True)
+    """
+    return result is None or result.get("at_rest", True) is not False
+
+
+def _counted(result):
+    """The accuracy a calibration counts: NaN for a run not at rest."""
+    return _accuracy(result) if at_rest(result) else math.nan
+
+
 def calibrate(points, accuracy, margin=2.0):
     """Best point and near-best ranges of a set of scored grid points.
 
@@ -815,11 +834,23 @@ class Sweep:
         self.threads = threads
         self.results = {a.name: {} for a in self.areas}
         self.keys = {a.name: {} for a in self.areas}
+        self._check_folders()
         self.caches = {a.name: RunCache(self.folder(a.name) / "cache") for a in areas}
         self.cached = 0
         self.ran = 0
         self.code = code_digest()
         self._check_effects()
+
+    def _check_folders(self):
+        """Every output folder can be written and is no area folder."""
+        from .io.outdir import check_output_dir
+
+        names = [a.name for a in self.areas] + (
+            ["joint"] if len(self.areas) > 1 else []
+        )
+        roots = [a.path for a in self.areas]
+        for name in names:
+            check_output_dir(self.folder(name), areas=roots, content="files")
 
     def _check_effects(self):
         make_effect, _ = _effect_tools()
@@ -939,7 +970,7 @@ class Sweep:
                 scores = [
                     float(
                         np.mean(
-                            [_accuracy(self.results[a.name][p]) for a in targets[name]]
+                            [_counted(self.results[a.name][p]) for a in targets[name]]
                         )
                     )
                     for p in points
@@ -968,8 +999,21 @@ class Sweep:
                 rows.append((i, self.grid.point(i), accs))
         return rows
 
+    def _moving(self, name):
+        """Indices of the runs of ``name`` (any area for "joint") not at rest."""
+        names = [a.name for a in self.areas] if name == "joint" else [name]
+        return sorted(
+            {i for n in names for i, r in self.results[n].items() if not at_rest(r)}
+        )
+
     def calibration(self, name, margin=2.0):
-        """:func:`calibrate` of an area's results (or ``"joint"``: the mean)."""
+        """:func:`calibrate` of an area's results (or ``"joint"``: the mean).
+
+        Runs that did not come to rest (ended at ``max_time`` still moving)
+        are left out of the best point and the near-best ranges, and listed
+        under ``not_at_rest``.
+        """
+        moving = set(self._moving(name))
         if name == "joint":
             rows = self._joint()
             acc = [float(np.mean(a)) for _, _, a in rows]
@@ -978,7 +1022,21 @@ class Sweep:
             acc = [_accuracy(r) for _, _, r in rows]
         if not rows:
             raise ValueError(f"{name}: no scored run")
+        acc = [
+            math.nan if i in moving else a
+            for (i, _, _), a in zip(rows, acc, strict=True)
+        ]
+        if not any(math.isfinite(a) for a in acc):
+            raise ValueError(
+                f"{name}: no run came to rest within max_time "
+                f"({len(moving)} still moving): raise max_time (area.toml [dipm])"
+            )
         out = calibrate([p for _, p, _ in rows], acc, margin)
+        out["not_at_rest"] = {
+            "count": len(moving),
+            "points": [self.grid.point(i) for i in sorted(moving)],
+            "note": "runs still moving at max_time: never counted as best or near-best",
+        }
         out["area"] = name if name != "joint" else [a.name for a in self.areas]
         out["grid"] = {n: list(v) for n, v in self.grid.dims}
         out["grid_size"] = self.grid.size
@@ -1022,14 +1080,14 @@ class Sweep:
             params += [k for k in r.get("parameters", {}) if k not in params + dims]
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["area", *dims, *params, "effects", *_CSV_TAIL])
+        w.writerow(["area", *dims, *params, "effects", *_CSV_TAIL, "counted"])
         for i, point, r in rows:
             p = r.get("parameters", {})
             w.writerow(
                 [name, *point.values(), *(p.get(k) for k in params)]
                 + [";".join(self.grid.run_inputs(i)[1])]
                 + [r.get(k) for k in _CSV_TAIL[:-1]]
-                + [self.keys[name][i]]
+                + [self.keys[name][i], at_rest(r)]
             )
         return buf.getvalue()
 
@@ -1071,6 +1129,11 @@ class Sweep:
                 z[i[iy], i[ix]] = a
         label = "mean over areas" if name == "joint" else name
         rng = cal["near_best_ranges"]
+        flagged = []
+        for i in self._moving(name):
+            point = self.grid.point(i)
+            if all(point[n] == v for n, v in fixed.items()):
+                flagged.append((point["manning_n"], point["critical_angle_deg"]))
         title = (
             f"{label}: best {best['accuracy_index']:.1f} % at n = "
             f"{best['manning_n']:.3g}, i_cr = {best['critical_angle_deg']:.3g}°\n"
@@ -1092,4 +1155,6 @@ class Sweep:
             cbar_label="mean accuracy index (%)"
             if name == "joint"
             else "accuracy index (%)",
+            flagged=flagged,
+            flag_label="still moving at max_time (not counted)",
         )

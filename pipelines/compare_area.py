@@ -19,7 +19,7 @@ from contextlib import ExitStack
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from diagnose_area import add_common, make_runner, resolve  # noqa: E402
+from diagnose_area import add_common, make_runner, resolve, run_cli  # noqa: E402
 
 PROG = "compare_area.py"
 
@@ -47,10 +47,9 @@ def main(argv=None):
     from landlab_dipm.diagnostics import compare, write_comparison
     from landlab_dipm.effects.registry import make_effect
 
-    try:
+    def work():
         effects = [make_effect(spec) for spec in args.effect]
-        folder, name, cache = resolve(args)
-        out = args.out or Path("outputs") / name / "comparison"
+        folder, name, cache, out = resolve(args, "comparison")
         with ExitStack() as stack:
             runner, _ = make_runner(args, stack, folder, cache)
             comp = compare(
@@ -60,13 +59,14 @@ def main(argv=None):
                 folds=args.folds,
                 allow_outside=args.allow_outside,
             )
-        write_comparison(out, comp)
-    except (ValueError, TypeError, OSError) as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; finished runs are in the cache", file=sys.stderr)
-        return 130
+        write_comparison(out, comp, force=args.force)
+        return report(name, out, comp)
+
+    return run_cli(PROG, args, work)
+
+
+def report(name, out, comp):
+    """Print the comparison's summary; exit code 0."""
     d = comp.as_dict()
     b, e = d["baseline"], d["extended"]
     print(

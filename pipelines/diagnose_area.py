@@ -53,6 +53,9 @@ def add_common(ap):
         help="let area.toml name files outside the area folder",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
+    from landlab_dipm.cli import add_output_options
+
+    add_output_options(ap)
 
 
 def make_runner(args, stack, folder, cache):
@@ -79,14 +82,36 @@ def n_workers(client):
     return max(1, len(client.scheduler_info().get("workers", {})))
 
 
-def resolve(args):
-    """(area folder, area name, cache folder)."""
+def resolve(args, what):
+    """(area folder, area name, cache folder, output folder), the output folder
+    checked (:func:`~landlab_dipm.io.outdir.check_output_dir`) before any run."""
     from landlab_dipm.io import load_config, resolve_area
+    from landlab_dipm.io.outdir import check_output_dir
 
     folder = resolve_area(args.area, ROOT / "data_samples")
     name = load_config(folder, allow_outside=args.allow_outside).name
     cache = args.cache or Path("outputs") / name / "cache" / "diagnostics"
-    return folder, name, cache
+    out = args.out or Path("outputs") / name / what
+    check_output_dir(out, force=args.force, areas=[folder])
+    check_output_dir(cache, areas=[folder], content="files")
+    return folder, name, cache, out
+
+
+def run_cli(prog, args, work):
+    """``work()`` with one-line warnings and errors (exit 2), Ctrl-C exit 130."""
+    from landlab_dipm.cli import one_line_warnings, print_error
+
+    with one_line_warnings(prog, verbose=args.verbose):
+        try:
+            return work()
+        except (ValueError, TypeError, OSError) as exc:
+            print_error(prog, exc, verbose=args.verbose)
+            return 2
+        except KeyboardInterrupt:
+            print(
+                f"{prog}: interrupted; finished runs are in the cache", file=sys.stderr
+            )
+            return 130
 
 
 def main(argv=None):
@@ -110,9 +135,8 @@ def main(argv=None):
         ap.error("--folds must be at least 2")
     from landlab_dipm.diagnostics import diagnose, write_diagnosis
 
-    try:
-        folder, name, cache = resolve(args)
-        out = args.out or Path("outputs") / name / "diagnosis"
+    def work():
+        folder, name, cache, out = resolve(args, "diagnosis")
         with ExitStack() as stack:
             runner, client = make_runner(args, stack, folder, cache)
             diag = diagnose(
@@ -123,13 +147,14 @@ def main(argv=None):
                 workers=n_workers(client),
                 allow_outside=args.allow_outside,
             )
-        write_diagnosis(out, diag)
-    except (ValueError, TypeError, OSError) as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; finished runs are in the cache", file=sys.stderr)
-        return 130
+        write_diagnosis(out, diag, force=args.force)
+        return report(name, out, diag)
+
+    return run_cli(PROG, args, work)
+
+
+def report(name, out, diag):
+    """Print the diagnosis's summary; exit code 0."""
     d = diag.as_dict()
     b = d["baseline"]
     print(

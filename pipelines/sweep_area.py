@@ -121,6 +121,9 @@ def parse_args(argv):
         help="let area.toml name files outside the area folder",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    from landlab_dipm.cli import add_output_options
+
+    add_output_options(ap, force=False)
     args = ap.parse_args(_glue_negative(sys.argv[1:] if argv is None else argv))
     if args.threads is not None and args.threads < 1:
         ap.error("--threads must be at least 1")
@@ -141,7 +144,14 @@ def effect_ranges(items):
 
 def main(argv=None):
     args = parse_args(argv)
-    from landlab_dipm.cli import start_client
+    from landlab_dipm.cli import one_line_warnings
+
+    with one_line_warnings(PROG, verbose=args.verbose):
+        return _main(args)
+
+
+def _main(args):
+    from landlab_dipm.cli import print_error, start_client
     from landlab_dipm.study import ParameterGrid, Sweep, study_area
 
     try:
@@ -158,7 +168,7 @@ def main(argv=None):
         ]
         sweep = Sweep(areas, grid, out_dir=args.out, threads=args.threads)
     except (ValueError, TypeError, OSError) as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print_error(PROG, exc, verbose=args.verbose)
         return 2
 
     def progress(it, total):
@@ -181,7 +191,7 @@ def main(argv=None):
             )
             return 130
         except (ValueError, TypeError, OSError) as exc:
-            print(f"{PROG}: error: {exc}", file=sys.stderr)
+            print_error(PROG, exc, verbose=args.verbose)
             return 1
         except Exception as exc:
             if type(exc).__name__ != "KilledWorker":
@@ -189,7 +199,11 @@ def main(argv=None):
             print(f"{PROG}: error: {exc} (see --scheduler logs)", file=sys.stderr)
             return 1
     elapsed = time.perf_counter() - t0
-    cals = sweep.write(args.margin, search_counts=counts)
+    try:
+        cals = sweep.write(args.margin, search_counts=counts)
+    except (ValueError, TypeError, OSError) as exc:
+        print_error(PROG, exc, verbose=args.verbose)
+        return 1
     where = "serially" if args.serial else (args.scheduler or "on the local cluster")
     if not sweep.ran:
         where = "nothing new to run"
@@ -211,6 +225,12 @@ def main(argv=None):
             f"{r['manning_n'][1]:.3g}, i_cr {r['critical_angle_deg'][0]:.3g}-"
             f"{r['critical_angle_deg'][1]:.3g} deg"
         )
+        moving = cal["not_at_rest"]["count"]
+        if moving:
+            print(
+                f"  {moving} run{'s' if moving > 1 else ''} still moving at max_time: "
+                "not counted as best or near-best (see sweep.csv, column counted)"
+            )
         print(f"  {sweep.folder(name)}/")
     return 0
 

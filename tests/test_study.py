@@ -415,3 +415,53 @@ def test_cluster_survives_a_killed_worker(area, tmp_path, cluster):
     assert _scores(sweep.results["tiny"]) == _scores(ref.results["tiny"])
     client.wait_for_workers(2, timeout=120)  # the nanny brings it back
     assert killed not in client.run(os.getpid).values()
+
+
+# ------------------------------------------------------- runs not at rest
+
+
+def _fake(acc, rest):
+    return {"accuracy_index": acc, "at_rest": rest, "parameters": {}}
+
+
+def test_runs_still_moving_are_never_best_or_near_best(area, tmp_path):
+    grid = ParameterGrid.from_ranges(
+        {"manning_n": "0.1,0.2", "critical_angle_deg": "4,8"}
+    )
+    sweep = Sweep([area], grid, out_dir=tmp_path, threads=1)
+    # the best score is a run that ended at max_time still moving
+    accs = {(0, 0): (90.0, False), (0, 1): (70.0, True)}
+    accs.update({(1, 0): (69.0, True), (1, 1): (60.0, True)})
+    for i, (acc, rest) in accs.items():
+        sweep.results["tiny"][i] = _fake(acc, rest)
+        sweep.keys["tiny"][i] = f"k{i[0]}{i[1]}"
+    cal = sweep.write(margin=2.0)["tiny"]
+    assert cal["best"]["accuracy_index"] == 70.0
+    assert cal["near_best_points"] == 2  # 70 and 69, not the moving 90
+    assert cal["not_at_rest"]["count"] == 1
+    assert cal["not_at_rest"]["points"] == [grid.point((0, 0))]
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "tiny" / "sweep.csv").open()))
+    counted = {r["key"]: r["counted"] for r in rows}
+    assert counted["k00"] == "False" and counted["k01"] == "True"
+
+
+def test_a_sweep_where_nothing_rests_is_refused(area, tmp_path):
+    grid = ParameterGrid.from_ranges({"manning_n": "0.1", "critical_angle_deg": "4"})
+    sweep = Sweep([area], grid, out_dir=tmp_path, threads=1)
+    sweep.results["tiny"][(0, 0)] = _fake(80.0, False)
+    sweep.keys["tiny"][(0, 0)] = "k"
+    with pytest.raises(ValueError, match="no run came to rest within max_time"):
+        sweep.write()
+
+
+def test_a_short_max_time_run_is_reported_not_at_rest(area_dir):
+    result = evaluate(area_dir, {"max_time": 2.0}, threads=1)
+    assert result["at_rest"] is False and result["simulated_time_s"] <= 2.0 + 1e-9
+
+
+def test_a_sweep_into_an_area_folder_is_refused(area, area_dir):
+    grid = ParameterGrid.from_ranges({"manning_n": "0.1", "critical_angle_deg": "4"})
+    with pytest.raises(ValueError, match="area"):
+        Sweep([area], grid, out_dir=area_dir.parent, threads=1)

@@ -270,8 +270,11 @@ def _json(path, data):
         Path(tmp).write_text(json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
-def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None):
+def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None, force=False):
     """Write a :class:`~.diagnose.Diagnosis` into ``out_dir`` (replaced).
+
+    As every output folder, ``out_dir`` is refused if it holds files this
+    tool did not write, unless ``force`` (:class:`~landlab_dipm.io.OutputFolder`).
 
     ``covariates`` (values at node) go under the patches (default: the
     area's own).
@@ -281,7 +284,9 @@ def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None):
     area = diag.area
     covariates = dict(area.covariates) if covariates is None else covariates
     data = diag.as_dict()
-    with OutputFolder(out_dir) as tmp:
+    with OutputFolder(
+        out_dir, force=force, areas=[area.config.root], kind="diagnosis"
+    ) as tmp:
         tmp = Path(tmp)
         z = area.grid.at_node["topographic__elevation"]
         b = data["baseline"]
@@ -446,13 +451,16 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
     return "\n".join(lines)
 
 
-def write_comparison(out_dir, comp):
-    """Write a :class:`~.compare.Comparison` into ``out_dir`` (replaced)."""
+def write_comparison(out_dir, comp, *, force=False):
+    """Write a :class:`~.compare.Comparison` into ``out_dir`` (replaced; refused
+    if it holds files this tool did not write, unless ``force``)."""
     from ..io import OutputFolder
 
     area = comp.area
     data = comp.as_dict()
-    with OutputFolder(out_dir) as tmp:
+    with OutputFolder(
+        out_dir, force=force, areas=[area.config.root], kind="comparison"
+    ) as tmp:
         tmp = Path(tmp)
         z = area.grid.at_node["topographic__elevation"]
         plot_ladder(tmp / "ladder.png", data["ladder"])

@@ -14,8 +14,9 @@ loses nothing the tool did not write:
   an earlier version) and every file in it is one that manifest lists.
   Anything else is refused unless ``force``.
 
-Sub-folders of a previous output (``sweep/``, ``diagnosis/``, ``cache/``)
-are carried over into the new output, never deleted.
+Sub-folders are never deleted: those of the folder being replaced
+(``sweep/``, ``diagnosis/``, ``cache/``) are carried over into the new output,
+``force`` or not; ``force`` replaces only the files.
 """
 
 import json
@@ -126,9 +127,11 @@ def check_output_dir(path, *, force=False, areas=(), content="output"):
     areas : sequence of path-like, optional
         The area folders the run reads: the output may neither be one nor
         hold one.
-    content : {"output", "area"}, optional
+    content : {"output", "area", "files"}, optional
         ``"area"`` for writers of area folders (make_area, make_samples): then
         a folder holding ``area.toml`` is a previous output, not a refusal.
+        ``"files"`` for a folder filled file by file and never replaced (a run
+        cache, a sweep's folder): only its location is checked.
 
     Returns
     -------
@@ -191,28 +194,21 @@ def check_output_dir(path, *, force=False, areas=(), content="output"):
                     label,
                     "exists, is not empty and holds no area.toml: not replaced",
                 )
-        if entries and content == "output" and not force:
+        files = [p for p in entries if not p.is_dir() and not _ours(p.name)]
+        if files and content == "output" and not force:
             owned = owned_files(final)
-            if owned is None:
-                shown = ", ".join(sorted(p.name for p in entries)[:3])
-                more = f" and {len(entries) - 3} more" if len(entries) > 3 else ""
-                raise AreaError(
-                    label,
-                    f"holds files this tool did not write ({shown}{more}): not "
-                    "replaced (give a new or empty folder, or --force to replace it)",
-                )
             foreign = sorted(
-                p.name
-                for p in entries
-                if not p.is_dir() and p.name not in owned and not _ours(p.name)
+                p.name for p in files if owned is None or p.name not in owned
             )
             if foreign:
                 shown = ", ".join(foreign[:3])
                 more = f" and {len(foreign) - 3} more" if len(foreign) > 3 else ""
+                what = "files" if owned is None else "a previous output and files"
                 raise AreaError(
                     label,
-                    f"holds a previous output and files this tool did not write "
-                    f"({shown}{more}): not replaced (move them, or --force)",
+                    f"holds {what} this tool did not write ({shown}{more}): not "
+                    "replaced (give a new or empty folder, move them, or --force "
+                    "to replace them)",
                 )
     _parent_writable(final, label)
     if final.is_dir() and not os.access(final, os.W_OK | os.X_OK):

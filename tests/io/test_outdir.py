@@ -119,3 +119,14 @@ def test_a_read_only_parent_is_refused(tmp_path):
 def test_an_unwritable_file_system_is_refused():
     with pytest.raises(AreaError, match="cannot be written"):
         check_output_dir("/proc/landlab_dipm_out")
+
+
+@pytest.mark.parametrize("force", [False, True])
+def test_subfolders_are_never_deleted(tmp_path, force):
+    out = tmp_path / "outputs"
+    (out / "diagnosis").mkdir(parents=True)
+    (out / "diagnosis" / "diagnosis.md").write_text("report")
+    with OutputFolder(out, force=force) as work:
+        (work / "a.txt").write_text("new")
+    assert (out / "diagnosis" / "diagnosis.md").read_text() == "report"
+    assert (out / "a.txt").exists()
