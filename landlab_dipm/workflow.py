@@ -5,9 +5,11 @@ The pipelines (``pipelines/run_area.py``) are thin wrappers around
 without writing anything.
 """
 
+import inspect
 import json
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -144,10 +146,31 @@ def simulate(
         track_interval=2.0,
         track_stride=max(1, particles["x"].size // 4000),
         track_path=track_path,
+        **_nodata_option(area),
         **p,
     )
     dipm.run_until_rest(report_every=report_every, callback=progress)
     return dipm
+
+
+def _nodata_option(area):
+    """The component's ``nodata`` from area.toml ``[dem] nodata``.
+
+    ``"refuse"`` was enforced when the area loaded (no failure can reach a
+    no-data hole), so the component keeps its default there (``"sink"``: what
+    reaches no-data at the DEM's border is counted as outflow into no-data).
+    """
+    policy = getattr(area.config, "nodata", "refuse")
+    if policy == "refuse":
+        return {}
+    if "nodata" not in inspect.signature(DepthIntegratedParticleMethod).parameters:
+        if policy == "sink":
+            return {}  # an older component: no-data nodes are closed, a sink
+        raise ValueError(
+            f"area.toml: [dem] nodata = '{policy}' needs a component with a "
+            "nodata option"
+        )
+    return {"nodata": policy}
 
 
 def simulated_affected(area, dipm):
@@ -302,6 +325,11 @@ def write_outputs(
                 "accuracy index (%)": summary["accuracy_index"],
                 "n": summary["parameters"]["manning_n"],
                 "i_cr (deg)": summary["parameters"]["critical_angle_deg"],
+            }
+        if not dipm.at_rest:
+            text = {
+                **(text or {}),
+                "NOT AT REST": f"still moving at {dipm.time:.0f} s (max_time)",
             }
         plot_runout_map(
             tmp / "map.png",
@@ -459,7 +487,17 @@ def run_area(
             "outflow_volume_m3": balance["outflow_m3"],
         },
         "mass_balance": balance,
+        "at_rest": bool(dipm.at_rest),
+        "warnings": [],
     }
+    if not dipm.at_rest:
+        note = (
+            f"the flow was still moving at max_time ({dipm.time:.0f} s): the maps "
+            "are a snapshot, not a runout; not to be taken as calibrated (raise "
+            "max_time in area.toml [dipm] or --max-time)"
+        )
+        extra["warnings"].append(note)
+        warnings.warn(note, stacklevel=2)
     extra["timings"] = dict(timings)
     manifest = build_manifest(
         area.config,

@@ -6,9 +6,11 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import shapely
 
 from .config import load_config, resolve_area
 from .errors import AreaError
+from .nodata import check_nodata
 from .raster import read_dem, read_raster_on
 from .vectors import nodes_under, rasterize_polygons, read_polygons
 
@@ -73,23 +75,31 @@ class Area:
 
 
 def _depths(failures, config, label):
-    """Failure depths (m): the attribute where given and not null, else default.
+    """Failure depths (m): the attribute, or ``default_depth_m`` where allowed.
 
-    A ``depth_attribute`` the layer lacks (absent) means the default for every
-    failure, with a warning.
+    A ``depth_attribute`` the layer lacks is refused (a typo would give every
+    failure the default); null depths are refused unless area.toml sets
+    ``failures.default_depth_m``, and then they take it with a warning. An
+    area without ``depth_attribute`` gives every failure the default, with a
+    warning unless area.toml sets it.
     """
     attr = config.depth_attribute
     default = config.default_depth_m
+    n = len(failures)
     if attr is not None and attr not in failures.columns:
         names = [str(c) for c in failures.columns if c != failures.geometry.name]
-        warnings.warn(
-            f"{label}: has no attribute '{attr}' (failures.depth_attribute; "
-            f"attributes: {', '.join(names) or 'none'}): every failure gets "
-            f"default_depth_m = {default:g}",
-            stacklevel=3,
+        raise AreaError(
+            label,
+            f"has no attribute '{attr}' (named by failures.depth_attribute in "
+            f"area.toml; attributes: {', '.join(names) or 'none'})",
         )
-        attr = None
     if attr is None:
+        if not config.default_depth_given:
+            warnings.warn(
+                f"{label}: area.toml names no failures.depth_attribute: all {n} "
+                f"failures use default_depth_m {default:g}",
+                stacklevel=3,
+            )
         depth = pd.Series(default, index=failures.index, dtype=float)
     else:
         try:
@@ -98,6 +108,21 @@ def _depths(failures, config, label):
             raise AreaError(
                 label, f"attribute '{attr}' is not numeric (failure depths in m)"
             ) from exc
+        null = failures["failure_id"][depth.isna()].tolist()
+        if null and not config.default_depth_given:
+            ids = ", ".join(map(str, null[:10]))
+            raise AreaError(
+                label,
+                f"{len(null)} of {n} failures have no depth in '{attr}' "
+                f"(failure {ids}): fill them, or set failures.default_depth_m "
+                "in area.toml to give them one",
+            )
+        if null:
+            warnings.warn(
+                f"{label}: {len(null)} failures without depth use "
+                f"default_depth_m {default:g}",
+                stacklevel=3,
+            )
         depth = depth.fillna(default)
     bad = failures["failure_id"][~(np.isfinite(depth) & (depth > 0))]
     if len(bad):
@@ -106,6 +131,46 @@ def _depths(failures, config, label):
             label, f"failure {ids}: depth must be a number > 0 m (from '{attr}')"
         )
     return depth.to_numpy(dtype=float)
+
+
+def _check_overlaps(failures, geo, label):
+    """Refuse failures that overlap by more than half a cell (their volume
+    would be released twice: a duplicated feature, or two drawn over one)."""
+    geoms = failures.geometry.to_numpy()
+    tree = shapely.STRtree(geoms)
+    left, right = tree.query(geoms, predicate="intersects")
+    keep = left < right
+    left, right = left[keep], right[keep]
+    if left.size == 0:
+        return
+    shared = shapely.area(shapely.intersection(geoms[left], geoms[right]))
+    big = shared > 0.5 * geo.dx * geo.dx
+    if not big.any():
+        return
+    i, j, a = int(left[big][0]), int(right[big][0]), float(shared[big][0])
+    smaller = min(geoms[i].area, geoms[j].area)
+    ids = failures["failure_id"].to_numpy()
+    pairs = int(big.sum())
+    what = "failures" if pairs == 1 else f"{pairs} pairs of failures overlap, first"
+    raise AreaError(
+        label,
+        f"{what} {ids[i]} and {ids[j]} overlap ({a:.0f} m2, {100 * a / smaller:.0f} "
+        "% of the smaller): their volume would be released twice; remove the "
+        "duplicate or merge them",
+    )
+
+
+def _check_coverage(values, z, label, name):
+    """Warn when a covariate has no data on part of the DEM's elevation cells."""
+    valid = np.isfinite(z)
+    missing = int(np.count_nonzero(valid & ~np.isfinite(values)))
+    if missing:
+        share = 100.0 * missing / max(1, int(valid.sum()))
+        warnings.warn(
+            f"{label}: no data on {missing} of the DEM's {int(valid.sum())} cells "
+            f"({share:.0f} %): error patches there get no '{name}' value",
+            stacklevel=3,
+        )
 
 
 def _with_depth(failures, depth, attribute):
@@ -169,26 +234,52 @@ def load_area(
     name = config.relative
 
     grid, geo = read_dem(
-        config.dem, reproject_geographic=reproject_geographic, label=name(config.dem)
+        config.dem,
+        reproject_geographic=reproject_geographic,
+        label=name(config.dem),
+        nodata_value=config.nodata_value,
     )
     flabel = name(config.failures)
-    failures = read_polygons(config.failures, geo, what="failures", label=flabel)
+    failures = read_polygons(
+        config.failures,
+        geo,
+        layer=config.failures_layer,
+        what="failures",
+        label=flabel,
+        layer_key="inputs.failures_layer in area.toml",
+    )
     failures = _with_depth(
         failures, _depths(failures, config, flabel), config.depth_attribute
     )
+    _check_overlaps(failures, geo, flabel)
     _check_elevation_under(failures, grid, geo, name(config.dem))
     failure_ids = rasterize_polygons(failures, geo, values="failure_id")
+    check_nodata(
+        grid.at_node["topographic__elevation"],
+        geo,
+        failure_ids,
+        config.nodata,
+        name(config.dem),
+    )
 
     observed = observed_mask = None
     if config.observed is not None:
         observed = read_polygons(
-            config.observed, geo, what="observed", label=name(config.observed)
+            config.observed,
+            geo,
+            layer=config.observed_layer,
+            what="observed",
+            label=name(config.observed),
+            layer_key="inputs.observed_layer in area.toml",
         )
         observed_mask = rasterize_polygons(observed, geo)
 
     covariates, kinds, units = {}, {}, {}
     for cname, spec in config.covariates.items():
         values = read_raster_on(spec.path, geo, kind=spec.kind, label=name(spec.path))
+        _check_coverage(
+            values, grid.at_node["topographic__elevation"], name(spec.path), cname
+        )
         grid.add_field(f"covariate__{cname}", values, at="node")
         covariates[cname] = grid.at_node[f"covariate__{cname}"]
         kinds[cname] = spec.kind

@@ -29,11 +29,22 @@ __all__ = [
 CONFIG_NAME = "area.toml"
 COVARIATE_KINDS = ("continuous", "categorical")
 DEFAULT_DEPTH_M = 2.0
+#: What a column does at DEM cells without elevation (``[dem] nodata``):
+#: refuse a run whose failures can reach them, stop at them, or lose into them.
+NODATA_POLICIES = ("refuse", "wall", "sink")
 
-_TOP_KEYS = {"name", "description", "inputs", "covariates", "failures", "dipm"}
-_INPUT_KEYS = {"dem", "failures", "observed", "covariates"}
+_TOP_KEYS = {"name", "description", "inputs", "covariates", "failures", "dipm", "dem"}
+_INPUT_KEYS = {
+    "dem",
+    "failures",
+    "observed",
+    "covariates",
+    "failures_layer",
+    "observed_layer",
+}
 _COVARIATE_KEYS = {"kind", "classes", "units"}
 _FAILURE_KEYS = {"depth_attribute", "default_depth_m"}
+_DEM_KEYS = {"nodata", "nodata_value"}
 
 
 @dataclass(frozen=True)
@@ -79,6 +90,16 @@ class AreaConfig:
     extra : dict
         The project's optional tables: ``extra["dipm"]`` (always present, maybe
         empty) holds the model parameters of ``[dipm]``.
+    failures_layer, observed_layer : str or None
+        The layer to read of a vector file holding several
+        (``inputs.failures_layer``, ``inputs.observed_layer``).
+    default_depth_given : bool
+        ``failures.default_depth_m`` is in area.toml (null depths are refused
+        without it).
+    nodata : str
+        ``[dem] nodata``: ``"refuse"`` (default), ``"wall"`` or ``"sink"``.
+    nodata_value : float or None
+        ``[dem] nodata_value``: a fill value of a DEM without a nodata tag.
     """
 
     name: str
@@ -91,6 +112,11 @@ class AreaConfig:
     depth_attribute: str | None
     default_depth_m: float
     extra: dict
+    failures_layer: str | None = None
+    observed_layer: str | None = None
+    default_depth_given: bool = False
+    nodata: str = "refuse"
+    nodata_value: float | None = None
 
     def relative(self, path):
         """``path`` relative to the area folder when inside it, else in full."""
@@ -265,6 +291,13 @@ def parse_config(data, root, *, allow_outside=False):
     if not (math.isfinite(depth) and depth > 0):
         raise _fail(f"'failures.default_depth_m' must be > 0, got {depth}")
 
+    dtable = _get(data, "dem", "table", "", default={})
+    _check_keys(dtable, _DEM_KEYS, "dem.")
+    nodata = _get(dtable, "nodata", "string", "dem.", default="refuse")
+    if nodata not in NODATA_POLICIES:
+        raise _fail(f"'dem.nodata' must be 'refuse', 'wall' or 'sink', got '{nodata}'")
+    nodata_value = _get(dtable, "nodata_value", "number", "dem.", default=None)
+
     dipm = _get(data, "dipm", "table", "", default={})
     return AreaConfig(
         name=name,
@@ -277,6 +310,11 @@ def parse_config(data, root, *, allow_outside=False):
         depth_attribute=depth_attribute,
         default_depth_m=float(depth),
         extra={"dipm": dict(dipm)},
+        failures_layer=_get(inputs, "failures_layer", "string", "inputs."),
+        observed_layer=_get(inputs, "observed_layer", "string", "inputs."),
+        default_depth_given="default_depth_m" in ftable,
+        nodata=nodata,
+        nodata_value=None if nodata_value is None else float(nodata_value),
     )
 
 

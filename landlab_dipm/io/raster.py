@@ -256,7 +256,37 @@ def _read_band(src, label):
     return band
 
 
-def read_dem(path, *, reproject_geographic=False, assume_crs=None, label=None):
+#: Elevations no land has (m): a DEM value outside is a no-data fill.
+PLAUSIBLE_ELEVATION_M = (-1000.0, 9000.0)
+
+
+def _untagged_fill(band, nodata_value, label):
+    """Turn ``nodata_value`` into NaN; refuse other implausible values."""
+    if nodata_value is not None:
+        band = np.where(np.isclose(band, nodata_value), np.nan, band)
+    lo, hi = PLAUSIBLE_ELEVATION_M
+    odd = np.isfinite(band) & ((band < lo) | (band > hi))
+    if odd.any():
+        values, counts = np.unique(band[odd], return_counts=True)
+        v = float(values[np.argmax(counts)])
+        raise AreaError(
+            label,
+            f"{int(odd.sum())} cells hold elevations outside {lo:g}..{hi:g} m "
+            f"(most often {v:g}) and the file has no nodata tag: a no-data fill? "
+            f"Tag it (gdal_edit.py -a_nodata {v:g} FILE) or set [dem] "
+            f"nodata_value = {v:g} in area.toml",
+        )
+    return band
+
+
+def read_dem(
+    path,
+    *,
+    reproject_geographic=False,
+    assume_crs=None,
+    label=None,
+    nodata_value=None,
+):
     """Read a DEM into a ``RasterModelGrid`` with ``topographic__elevation``.
 
     Parameters
@@ -272,6 +302,10 @@ def read_dem(path, *, reproject_geographic=False, assume_crs=None, label=None):
         ``.prj``). Ignored when the file has a CRS.
     label : str, optional
         The file's name in messages (default: ``path`` as given).
+    nodata_value : float, optional
+        The no-data fill of a DEM without a nodata tag. Without it, a DEM
+        without a tag holding elevations no land has (below -1000 m or above
+        9000 m, e.g. -9999) is refused.
 
     Returns
     -------
@@ -290,6 +324,8 @@ def read_dem(path, *, reproject_geographic=False, assume_crs=None, label=None):
         crs = src.crs if src.crs is not None else assume_crs
         crs = CRS.from_user_input(_check_crs(crs, label, "DEM"))
         band = _read_band(src, label)
+        if src.nodata is None:
+            band = _untagged_fill(band, nodata_value, label)
         transform = src.transform
     band, transform, dx = _north_up(band, transform, label)
     if crs.is_geographic:

@@ -56,7 +56,7 @@ def _crs_name(crs):
     return f"EPSG:{epsg}" if epsg else crs.to_string()
 
 
-def _spatial_layer(path, layer, label):
+def _spatial_layer(path, layer, label, layer_key):
     try:
         layers = pyogrio.list_layers(path)
     except (DataSourceError, DataLayerError, OSError) as exc:
@@ -71,10 +71,10 @@ def _spatial_layer(path, layer, label):
     if not names:
         raise AreaError(label, "has no layer with geometries")
     if len(names) > 1:
-        warnings.warn(
-            f"{label}: has {len(names)} layers ({', '.join(names)}): "
-            f"using the first, '{names[0]}'",
-            stacklevel=3,
+        raise AreaError(
+            label,
+            f"has {len(names)} layers ({', '.join(names)}): name the one to read "
+            f'({layer_key} = "{names[0]}")',
         )
     return names[0]
 
@@ -141,7 +141,9 @@ def _check_extent(gdf, geo, label):
         )
 
 
-def read_polygons(path, geo, *, layer=None, what="failures", label=None):
+def read_polygons(
+    path, geo, *, layer=None, what="failures", label=None, layer_key="layer"
+):
     """Read a polygon layer, checked, repaired and in the DEM's CRS.
 
     Parameters
@@ -151,8 +153,11 @@ def read_polygons(path, geo, *, layer=None, what="failures", label=None):
     geo : RasterGeo
         The DEM; features must lie within it.
     layer : str, optional
-        Layer name; default the only (or first, with a warning) layer with
-        geometries.
+        Layer name; default the only layer with geometries (a file with
+        several is refused, naming them).
+    layer_key : str, optional
+        How the user names the layer, for that message (e.g.
+        ``"inputs.failures_layer in area.toml"``).
     what : str, optional
         What the layer holds, for messages ("failures", "observed"). The id
         column is ``failure_id`` for failures, ``feature_id`` otherwise.
@@ -175,12 +180,12 @@ def read_polygons(path, geo, *, layer=None, what="failures", label=None):
     Warns
     -----
     UserWarning
-        When invalid geometries were repaired, or the file has several layers.
+        When invalid geometries were repaired.
     """
     label = str(path) if label is None else label
     if not Path(path).exists():
         raise AreaError(label, "file not found")
-    layer = _spatial_layer(path, layer, label)
+    layer = _spatial_layer(path, layer, label, layer_key)
     try:
         gdf = gpd.read_file(path, layer=layer, engine="pyogrio")
     except (DataSourceError, DataLayerError, OSError, ValueError) as exc:

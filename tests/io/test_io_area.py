@@ -236,12 +236,12 @@ def test_bad_failure_depth(make_area):
     )
 
 
-def test_depth_attribute_absent_means_default_with_warning(make_area):
+def test_depth_attribute_absent_is_refused(make_area):
     toml = AREA_TOML.replace('depth_attribute = "depth_m"', 'depth_attribute = "thick"')
-    with pytest.warns(UserWarning, match=r"^failures.gpkg: has no attribute 'thick'"):
-        area = load_area(make_area(toml=toml))
-    assert area.failures["depth_m"].tolist() == [1.5, 1.5]
-    assert area.failures["depth_m_in_file"].tolist()[0] == 3.0
+    assert error_of(make_area(toml=toml)) == (
+        "failures.gpkg: has no attribute 'thick' (named by failures.depth_attribute "
+        "in area.toml; attributes: failure_id, depth_m, name)"
+    )
 
 
 def test_depth_attribute_not_numeric(make_area):

@@ -199,12 +199,13 @@ def test_nodes_under_matches_rasterize():
     )
 
 
-def test_several_layers_first_with_warning_or_by_name(tmp_path):
+def test_several_layers_refused_unless_named(tmp_path):
     path = tmp_path / "f.gpkg"
     write(two_failures(), path, layer="main")
     write(polygons([box_at(0, 0, 1, 1)]), path, layer="other")
-    with pytest.warns(UserWarning, match=r"has 2 layers \(main, other\)"):
-        assert len(read_polygons(path, GEO)) == 2
+    with pytest.raises(AreaError, match=r"has 2 layers \(main, other\): name"):
+        read_polygons(path, GEO)
+    assert len(read_polygons(path, GEO, layer="main")) == 2
     assert len(read_polygons(path, GEO, layer="other")) == 1
     with pytest.raises(AreaError, match=r"^f.gpkg: has no layer 'nope'"):
         read_polygons(path, GEO, layer="nope", label="f.gpkg")

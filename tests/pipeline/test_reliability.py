@@ -151,3 +151,34 @@ def test_sigint_leaves_previous_outputs_and_no_partial_files(tiny_area, tmp_path
     assert "interrupted" in err
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_sigkill_mid_write_leaves_previous_outputs_in_place(tiny_area, tmp_path):
+    out = tmp_path / "out"
+    run_area(tiny_area, out_dir=out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    proc = subprocess.Popen(
+        [sys.executable, str(CLI), str(tiny_area), "--out", str(out), "--quiet"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        cwd=ROOT,
+    )
+    # Kill it once the new folder is being filled: a hidden sibling holding a
+    # first finished file, before the swap.
+    partial = []
+    deadline = time.monotonic() + 240
+    while not partial and proc.poll() is None and time.monotonic() < deadline:
+        for d in tmp_path.glob(".out.*.tmp"):
+            if any(not f.name.startswith(".") for f in d.iterdir()):
+                partial.append(d)
+        if not partial:
+            time.sleep(0.002)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    assert partial, "the run ended before it was caught writing"
+    assert proc.returncode == -signal.SIGKILL
+    # The previous output is whole and unchanged; nothing half-written in it.
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    # What the killed run wrote stays in its hidden sibling, never in place.
+    left = [p for p in tmp_path.iterdir() if p not in (out, tiny_area)]
+    assert left and all(p.name.startswith(".out.") for p in left), left
