@@ -281,10 +281,11 @@ def write_outputs(
             tmp / "affected.qml",
             {0: ("not affected", "#ffffff"), 1: ("affected", "#e67814")},
         )
+        tracks = dipm.tracks.tracks()
         layers = {
             "failures": area.failures,
             "particle_tracks": track_lines(
-                dipm.tracks.tracks(), geo.crs, source_of_pid=_source_of_pid(dipm)
+                tracks, geo.crs, source_of_pid=_source_of_pid(dipm, tracks)
             ),
             "affected_area": mask_polygons(
                 simulated & valid, geo, attributes={"kind": "simulated"}
@@ -413,9 +414,18 @@ def _rgb(colour):
     return tuple(int(colour[i : i + 2], 16) for i in (0, 2, 4))
 
 
-def _source_of_pid(dipm):
+def _source_of_pid(dipm, tracks):
+    """The failure of every particle id in ``tracks`` (-1 if unknown).
+
+    Sized by the tracks too: particles that left the grid are dropped from
+    the live state but their tracks remain.
+    """
     p = dipm.particles
-    out = np.full(int(p.pid.max()) + 1 if p.size else 0, -1, dtype=np.int64)
+    top = max(
+        int(p.pid.max()) if p.size else -1,
+        int(tracks["pid"].max()) if tracks.size else -1,
+    )
+    out = np.full(top + 1, -1, dtype=np.int64)
     out[p.pid] = p.source
     return out
 

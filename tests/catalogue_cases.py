@@ -1,9 +1,11 @@
 """The catalogue of bad inputs: one entry per kind, with how to provoke it.
 
 Each case is ``(id, layer, make, fragment)``: ``make(tmp_path)`` returns the
-command-line arguments of ``run_area.py`` (layer "cli" and "io") or a callable
-that builds the component (layer "component"); ``fragment`` must appear in
-the one-line message. ``tests/test_catalogue.py`` runs them all and
+command-line arguments of ``run_area.py`` (layers "cli", "io" and "output",
+and "warning" for input that runs but is named in a one-line warning) or a
+callable that builds the component (layer "component"); ``fragment`` must
+appear in the one-line message. Arguments without ``--out`` get one in
+tmp_path. ``tests/test_catalogue.py`` runs them all and
 ``docs/scripts/make_reliability.py`` turns them into docs/reliability.md.
 """
 
@@ -105,6 +107,111 @@ def _garbage(tmp, name):
     a = _area_dir(tmp)
     (a / name).write_bytes(b"this is not a raster at all")
     return [str(a)]
+
+
+def _user_folder(tmp):
+    mine = Path(tmp) / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    return [str(_area_dir(tmp)), "--out", str(mine)]
+
+
+def _previous_output_with_user_file(tmp):
+    out = Path(tmp) / "prev"
+    out.mkdir()
+    (out / "manifest.json").write_text(
+        '{"tool": "landlab-dipm", "kind": "run", "files": ["map.png"]}'
+    )
+    (out / "map.png").write_bytes(b"png")
+    (out / "notes.txt").write_text("mine")
+    return [str(_area_dir(tmp)), "--out", str(out)]
+
+
+def _out_is_area(tmp):
+    a = str(_area_dir(tmp))
+    return [a, "--out", a]
+
+
+def _out_is_a_file(tmp, sub=""):
+    afile = Path(tmp) / "afile"
+    afile.write_text("x")
+    return [str(_area_dir(tmp)), "--out", str(afile / sub) if sub else str(afile)]
+
+
+def _without_default_depth(tmp, depths):
+    a = _area_dir(tmp)
+    text = (a / "area.toml").read_text().replace("default_depth_m = 2.0\n", "")
+    (a / "area.toml").write_text(text)
+    if depths is not None:
+        _write_failures(a, depths)
+    return [str(a)]
+
+
+def _write_failures(a, depths):
+    """Two failures side by side on the slope, with these depths."""
+    y = TOP - 200
+    geoms = [
+        box(LEFT + 60, y - 60, LEFT + 120, y - 5),
+        box(LEFT + 60, y + 5, LEFT + 120, y + 60),
+    ]
+    (a / "failures.gpkg").unlink()
+    gpd.GeoDataFrame({"depth_m": depths}, geometry=geoms, crs=CRS).to_file(
+        a / "failures.gpkg"
+    )
+
+
+def _null_depth_with_default(tmp):
+    a = _area_dir(tmp)
+    _write_failures(a, [2.0, None])
+    return [str(a), "--max-time", "20"]
+
+
+def _duplicated_failure(tmp):
+    f = box(LEFT + 60, TOP - 230, LEFT + 120, TOP - 170)
+    return _failures(tmp, [f, f])
+
+
+def _two_layers(tmp):
+    a = _area_dir(tmp)
+    other = gpd.GeoDataFrame(
+        {"depth_m": [1.0]},
+        geometry=[box(LEFT + 60, TOP - 100, LEFT + 90, TOP - 70)],
+        crs=CRS,
+    )
+    other.to_file(a / "failures.gpkg", layer="aaa_draft")
+    return [str(a)]
+
+
+def _dem_hole_on_path(tmp):
+    a = _area_dir(tmp)
+    with rasterio.open(a / "dem.tif") as src:
+        data, prof = src.read(1), src.profile
+    data[17:24, 15:22] = prof["nodata"]  # 7 x 7 cells downhill of the failure
+    with rasterio.open(a / "dem.tif", "w", **prof) as dst:
+        dst.write(data, 1)
+    return [str(a)]
+
+
+def _dem_untagged_fill(tmp):
+    a = _area_dir(tmp)
+    with rasterio.open(a / "dem.tif") as src:
+        data, prof = src.read(1), src.profile
+    data[0:3, 50:60] = -9999.0
+    prof["nodata"] = None
+    with rasterio.open(a / "dem.tif", "w", **prof) as dst:
+        dst.write(data, 1)
+    return [str(a)]
+
+
+def _covariate_half(tmp):
+    a = _area_dir(tmp)
+    path = a / "covariates" / "landcover.tif"
+    with rasterio.open(path) as src:
+        data, prof = src.read(1), src.profile
+    prof["width"] = 30
+    with rasterio.open(path, "w", **prof) as dst:
+        dst.write(data[:, :30], 1)
+    return [str(a), "--max-time", "20"]
 
 
 def _grid(shape=(10, 10), dx=10.0):
@@ -343,6 +450,79 @@ CASES = [
         "cli",
         lambda t: ["--reproduce", str(Path(t) / "none" / "manifest.json")],
         "manifest",
+    ),
+    # --- output folder --------------------------------------------------------
+    ("--out a folder of the user's files", "output", _user_folder, "did not write"),
+    (
+        "--out a previous output with a user's file in it",
+        "output",
+        _previous_output_with_user_file,
+        "notes.txt",
+    ),
+    ("--out the area folder itself", "output", _out_is_area, "holds the area folder"),
+    (
+        "--out another area folder",
+        "output",
+        lambda t: [str(_area_dir(t)), "--out", str(_area_dir(Path(t) / "b"))],
+        "is a study-area folder",
+    ),
+    ("--out an existing file", "output", _out_is_a_file, "is a file"),
+    (
+        "--out inside a file",
+        "output",
+        lambda t: _out_is_a_file(t, "sub"),
+        "is a file, not a folder",
+    ),
+    (
+        "--out the current folder",
+        "output",
+        lambda t: [str(_area_dir(t)), "--out", "."],
+        "current folder",
+    ),
+    (
+        "--out on a file system that cannot be written",
+        "output",
+        lambda t: [str(_area_dir(t)), "--out", "/proc/landlab_dipm_out"],
+        "cannot be written",
+    ),
+    # --- silent defaults, now refused ----------------------------------------
+    (
+        "depth_attribute naming a missing column",
+        "io",
+        lambda t: _edit_toml(
+            t, 'depth_attribute = "depth_m"', 'depth_attribute = "depth"'
+        ),
+        "has no attribute 'depth'",
+    ),
+    (
+        "null depths without default_depth_m",
+        "io",
+        lambda t: _without_default_depth(t, [2.0, None]),
+        "no depth in 'depth_m'",
+    ),
+    ("duplicated failure", "io", _duplicated_failure, "overlap"),
+    ("failures file with two layers", "io", _two_layers, "has 2 layers"),
+    ("no-data hole on a runout path", "io", _dem_hole_on_path, "no-data cells"),
+    ("untagged -9999 fill in the DEM", "io", _dem_untagged_fill, "no nodata tag"),
+    (
+        "unknown no-data policy",
+        "io",
+        lambda t: _edit_toml(t, "[failures]", '[dem]\nnodata = "ignore"\n\n[failures]'),
+        "dem.nodata",
+    ),
+    # --- runs, but says so in one line ----------------------------------------
+    (
+        "null depths with default_depth_m",
+        "warning",
+        _null_depth_with_default,
+        "1 failures without depth use default_depth_m 2",
+    ),
+    ("covariate covering half the DEM", "warning", _covariate_half, "(50 %)"),
+    (
+        "run ending at max_time still moving",
+        "warning",
+        lambda t: [str(_area_dir(t)), "--max-time", "2"],
+        "still moving at max_time",
     ),
 ]
 
