@@ -63,25 +63,41 @@ def _failures(tmp, geoms, crs=CRS, depth=2.0):
     return [str(a)]
 
 
-def _dem_nodata_under_failure(tmp):
+def _edit_raster(tmp, rel, edit, *extra):
+    """The area with raster ``rel`` rewritten by ``edit(data, profile)``."""
     a = _area_dir(tmp)
-    with rasterio.open(a / "dem.tif") as src:
+    with rasterio.open(a / rel) as src:
         data, prof = src.read(1), src.profile
+    data = edit(data, prof)
+    with rasterio.open(a / rel, "w", **prof) as dst:
+        dst.write(data, 1)
+    return [str(a), *extra]
+
+
+def _nodata_under_failure(data, prof):
     data[18:22, 8:10] = prof["nodata"]
-    with rasterio.open(a / "dem.tif", "w", **prof) as dst:
-        dst.write(data, 1)
-    return [str(a)]
+    return data
 
 
-def _covariate_elsewhere(tmp):
-    a = _area_dir(tmp)
-    path = a / "covariates" / "landcover.tif"
-    with rasterio.open(path) as src:
-        data, prof = src.read(1), src.profile
+def _moved_far(data, prof):
     prof["transform"] = rasterio.transform.from_origin(LEFT + 1e5, TOP, 10, 10)
-    with rasterio.open(path, "w", **prof) as dst:
-        dst.write(data, 1)
-    return [str(a)]
+    return data
+
+
+def _hole_on_path(data, prof):
+    data[17:24, 15:22] = prof["nodata"]  # 7 x 7 cells downhill of the failure
+    return data
+
+
+def _untagged_fill(data, prof):
+    data[0:3, 50:60] = -9999.0
+    prof["nodata"] = None
+    return data
+
+
+def _left_half(data, prof):
+    prof["width"] = 30
+    return data[:, :30].copy()
 
 
 def _failures_no_crs(tmp):
@@ -180,38 +196,6 @@ def _two_layers(tmp):
     )
     other.to_file(a / "failures.gpkg", layer="aaa_draft")
     return [str(a)]
-
-
-def _dem_hole_on_path(tmp):
-    a = _area_dir(tmp)
-    with rasterio.open(a / "dem.tif") as src:
-        data, prof = src.read(1), src.profile
-    data[17:24, 15:22] = prof["nodata"]  # 7 x 7 cells downhill of the failure
-    with rasterio.open(a / "dem.tif", "w", **prof) as dst:
-        dst.write(data, 1)
-    return [str(a)]
-
-
-def _dem_untagged_fill(tmp):
-    a = _area_dir(tmp)
-    with rasterio.open(a / "dem.tif") as src:
-        data, prof = src.read(1), src.profile
-    data[0:3, 50:60] = -9999.0
-    prof["nodata"] = None
-    with rasterio.open(a / "dem.tif", "w", **prof) as dst:
-        dst.write(data, 1)
-    return [str(a)]
-
-
-def _covariate_half(tmp):
-    a = _area_dir(tmp)
-    path = a / "covariates" / "landcover.tif"
-    with rasterio.open(path) as src:
-        data, prof = src.read(1), src.profile
-    prof["width"] = 30
-    with rasterio.open(path, "w", **prof) as dst:
-        dst.write(data[:, :30], 1)
-    return [str(a), "--max-time", "20"]
 
 
 def _grid(shape=(10, 10), dx=10.0):
@@ -409,10 +393,15 @@ CASES = [
     (
         "no elevation under a failure",
         "io",
-        _dem_nodata_under_failure,
+        lambda t: _edit_raster(t, "dem.tif", _nodata_under_failure),
         "no elevation under",
     ),
-    ("covariate not overlapping the DEM", "io", _covariate_elsewhere, "landcover"),
+    (
+        "covariate not overlapping the DEM",
+        "io",
+        lambda t: _edit_raster(t, "covariates/landcover.tif", _moved_far),
+        "landcover",
+    ),
     (
         "observed file unreadable",
         "io",
@@ -502,8 +491,18 @@ CASES = [
     ),
     ("duplicated failure", "io", _duplicated_failure, "overlap"),
     ("failures file with two layers", "io", _two_layers, "has 2 layers"),
-    ("no-data hole on a runout path", "io", _dem_hole_on_path, "no-data cells"),
-    ("untagged -9999 fill in the DEM", "io", _dem_untagged_fill, "no nodata tag"),
+    (
+        "no-data hole on a runout path",
+        "io",
+        lambda t: _edit_raster(t, "dem.tif", _hole_on_path),
+        "no-data cells",
+    ),
+    (
+        "untagged -9999 fill in the DEM",
+        "io",
+        lambda t: _edit_raster(t, "dem.tif", _untagged_fill),
+        "no nodata tag",
+    ),
     (
         "unknown no-data policy",
         "io",
@@ -517,7 +516,14 @@ CASES = [
         _null_depth_with_default,
         "1 failures without depth use default_depth_m 2",
     ),
-    ("covariate covering half the DEM", "warning", _covariate_half, "(50 %)"),
+    (
+        "covariate covering half the DEM",
+        "warning",
+        lambda t: _edit_raster(
+            t, "covariates/landcover.tif", _left_half, "--max-time", "20"
+        ),
+        "(50 %)",
+    ),
     (
         "run ending at max_time still moving",
         "warning",
