@@ -79,7 +79,9 @@ def _job(n_idx, icr_idx, effects=(), max_time=None):
 
 
 def _acc(result):
-    if result.get("runaway"):
+    """The accuracy a calibration counts: none for a run that did not come to
+    rest (a runaway, or still moving at ``max_time``: never calibrated)."""
+    if result.get("runaway") or result.get("at_rest") is False:
         return -math.inf
     v = result.get("accuracy_index")
     return -math.inf if v is None else float(v)
