@@ -101,12 +101,23 @@ def parse_args(argv):
         help="a paragraph appended to the folder's README.md (repeatable)",
     )
     ap.add_argument("--force", action="store_true", help="replace an existing area")
+    ap.add_argument(
+        "--verbose", action="store_true", help="the full trace of errors and warnings"
+    )
     return ap.parse_args(argv)
 
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parse_args(argv)
+    from landlab_dipm.cli import one_line_warnings
+
+    with one_line_warnings("make_area.py", verbose=args.verbose):
+        return _main(args, argv)
+
+
+def _main(args, argv):
+    from landlab_dipm.cli import print_error
     from landlab_dipm.io.importer import make_area, parse_covariate, parse_named_path
 
     try:
@@ -135,7 +146,7 @@ def main(argv=None):
             overwrite=args.force,
         )
     except (ValueError, TypeError, OSError) as exc:
-        print(f"make_area.py: error: {exc}", file=sys.stderr)
+        print_error("make_area.py", exc, verbose=args.verbose)
         return 2
     geo, f = report.geo, report.failures
     crs = f"{geo.crs.to_string()}{' (assumed)' if report.crs_assumed else ''}"
