@@ -136,10 +136,11 @@ def test_feet_are_refused(tmp_path):
 
 
 def geographic_dem(tmp_path):
-    # 0.0001 deg cells near 140.5 E, 35.5 N; elevation = 1000 * lon (a plane).
+    # 0.0001 deg cells near 140.5 E, 35.5 N; a plane of elevation
+    # 100 + 1000 (lon - 140.5) m (real elevations: 100..104 m).
     d = 1e-4
     lon = 140.5 + d * (np.arange(40) + 0.5)
-    band = np.tile(1000.0 * lon, (30, 1))
+    band = np.tile(100.0 + 1000.0 * (lon - 140.5), (30, 1))
     t = Affine(d, 0, 140.5, 0, -d, 35.5)
     return write_raster(tmp_path / "dem.tif", band, transform=t, crs="EPSG:4326")
 
@@ -162,7 +163,8 @@ def test_geographic_dem_reprojected_on_request(tmp_path):
     )
     ok = np.isfinite(z)
     assert ok.sum() > 0.5 * z.size
-    np.testing.assert_allclose(z[ok], 1000.0 * lon[ok], atol=2e-3)
+    # bilinear warp: within 2 cm (the tolerance the plane at 140 500 m had)
+    np.testing.assert_allclose(z[ok], 100.0 + 1000.0 * (lon[ok] - 140.5), atol=0.02)
 
 
 # --- covariates --------------------------------------------------------------
