@@ -5,7 +5,6 @@ The pipelines (``pipelines/run_area.py``) are thin wrappers around
 without writing anything.
 """
 
-import inspect
 import json
 import math
 import time
@@ -49,7 +48,8 @@ MODEL_PARAMETERS = {
     "manning_n": 0.1,
     "critical_angle_deg": 6.0,
     "density": 1800.0,
-    "k0": 1.0,
+    "k0": 0.5,
+    "affected_depth": 0.1,
     "alpha": 0.6,
     "d_lim_ratio": 2.0,
     "smoothing_exponent": 0.0,
@@ -161,16 +161,7 @@ def _nodata_option(area):
     reaches no-data at the DEM's border is counted as outflow into no-data).
     """
     policy = getattr(area.config, "nodata", "refuse")
-    if policy == "refuse":
-        return {}
-    if "nodata" not in inspect.signature(DepthIntegratedParticleMethod).parameters:
-        if policy == "sink":
-            return {}  # an older component: no-data nodes are closed, a sink
-        raise ValueError(
-            f"area.toml: [dem] nodata = '{policy}' needs a component with a "
-            "nodata option"
-        )
-    return {"nodata": policy}
+    return {} if policy == "refuse" else {"nodata": policy}
 
 
 def simulated_affected(area, dipm):
