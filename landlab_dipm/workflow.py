@@ -493,9 +493,9 @@ def run_area(
     }
     if not dipm.at_rest:
         note = (
-            f"the flow was still moving at max_time ({dipm.time:.0f} s): the maps "
-            "are a snapshot, not a runout; not to be taken as calibrated (raise "
-            "max_time in area.toml [dipm] or --max-time)"
+            f"{area.name}: the flow was still moving at max_time ({dipm.time:.0f} "
+            "s): the maps are a snapshot, not a runout; not to be taken as "
+            "calibrated (raise max_time in area.toml [dipm] or --max-time)"
         )
         extra["warnings"].append(note)
         warnings.warn(note, stacklevel=2)
