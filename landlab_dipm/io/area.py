@@ -246,7 +246,7 @@ def load_area(
         layer=config.failures_layer,
         what="failures",
         label=flabel,
-        layer_key="inputs.failures_layer in area.toml",
+        layer_key='e.g. inputs.failures_layer = "{name}" in area.toml',
     )
     failures = _with_depth(
         failures, _depths(failures, config, flabel), config.depth_attribute
@@ -270,7 +270,7 @@ def load_area(
             layer=config.observed_layer,
             what="observed",
             label=name(config.observed),
-            layer_key="inputs.observed_layer in area.toml",
+            layer_key='e.g. inputs.observed_layer = "{name}" in area.toml',
         )
         observed_mask = rasterize_polygons(observed, geo)
 

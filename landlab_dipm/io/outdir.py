@@ -85,7 +85,7 @@ def owned_files(folder):
     if not isinstance(m, dict):
         return None
     if m.get("tool") == TOOL and isinstance(m.get("files"), list):
-        return {str(f) for f in m["files"]}
+        return {str(f) for f in m["files"]} | {MANIFEST}
     legacy = {"manifest_version", "area_path", "inputs", "parameters"} <= set(m)
     return set(LEGACY_RUN_FILES) if legacy else None
 

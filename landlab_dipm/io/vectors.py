@@ -73,8 +73,8 @@ def _spatial_layer(path, layer, label, layer_key):
     if len(names) > 1:
         raise AreaError(
             label,
-            f"has {len(names)} layers ({', '.join(names)}): name the one to read "
-            f'({layer_key} = "{names[0]}")',
+            f"has {len(names)} layers ({', '.join(names)}): name the one to read, "
+            + layer_key.format(name=names[0]),
         )
     return names[0]
 
@@ -142,7 +142,13 @@ def _check_extent(gdf, geo, label):
 
 
 def read_polygons(
-    path, geo, *, layer=None, what="failures", label=None, layer_key="layer"
+    path,
+    geo,
+    *,
+    layer=None,
+    what="failures",
+    label=None,
+    layer_key='e.g. layer="{name}"',
 ):
     """Read a polygon layer, checked, repaired and in the DEM's CRS.
 
@@ -156,8 +162,9 @@ def read_polygons(
         Layer name; default the only layer with geometries (a file with
         several is refused, naming them).
     layer_key : str, optional
-        How the user names the layer, for that message (e.g.
-        ``"inputs.failures_layer in area.toml"``).
+        How the user names the layer, for that message, with ``{name}`` for
+        the first layer's name (e.g. ``'inputs.failures_layer = "{name}" in
+        area.toml'``).
     what : str, optional
         What the layer holds, for messages ("failures", "observed"). The id
         column is ``failure_id`` for failures, ``feature_id`` otherwise.

@@ -85,7 +85,9 @@ def test_several_layers_refused_then_named_in_area_toml(make_area):
     other.to_file(folder / "failures.gpkg", layer="aaa_other", engine="pyogrio")
     message = error_of(folder)
     assert message.startswith("failures.gpkg: has 2 layers (")
-    assert "inputs.failures_layer in area.toml" in message
+    assert message.endswith(
+        'name the one to read, e.g. inputs.failures_layer = "failures" in area.toml'
+    )
     toml = AREA_TOML.replace(
         'failures = "failures.gpkg"',
         'failures = "failures.gpkg"\nfailures_layer = "aaa_other"',
