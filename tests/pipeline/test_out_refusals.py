@@ -77,3 +77,15 @@ def test_sweep_into_the_area_folder_is_refused(tiny_area, tmp_path, capsys):
     assert code == 2 and len(err) == 1
     assert err[0].startswith("sweep_area.py: error: ") and "area folder" in err[0]
     assert not (tiny_area / "cache").exists()
+
+
+def test_verbose_adds_the_trace_before_the_one_line(tiny_area, tmp_path, capsys):
+    mine = _mine(tmp_path)
+    run = cli("run_area")
+    assert run.main([str(tiny_area), "--out", str(mine), "--quiet"]) == 2
+    quiet = capsys.readouterr().err.strip().splitlines()
+    assert len(quiet) == 1 and quiet[0].startswith("run_area.py: error: ")
+    assert run.main([str(tiny_area), "--out", str(mine), "--quiet", "--verbose"]) == 2
+    loud = capsys.readouterr().err.strip().splitlines()
+    assert loud[0] == "Traceback (most recent call last):"
+    assert loud[-1] == quiet[0]
