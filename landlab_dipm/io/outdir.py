@@ -57,6 +57,31 @@ LEGACY_RUN_FILES = frozenset(
 )
 
 
+#: What diagnosis and comparison folders held before they had a manifest,
+#: by the file that marks each.
+LEGACY_REPORT_FILES = {
+    "diagnosis.json": frozenset(
+        {
+            "diagnosis.md",
+            "diagnosis.json",
+            "error_map.png",
+            "signals.png",
+            "candidates.png",
+            "patches.gpkg",
+        }
+    ),
+    "comparison.json": frozenset(
+        {
+            "comparison.md",
+            "comparison.json",
+            "ladder.png",
+            "error_maps.png",
+            "per_failure.png",
+        }
+    ),
+}
+
+
 def marker(kind, files, **extra):
     """The ``manifest.json`` content that marks a folder as this tool's output.
 
@@ -75,12 +100,17 @@ def owned_files(folder):
 
     ``None`` when the folder holds no manifest of this tool. A manifest
     without a ``files`` list (a run of an earlier version) owns the files a
-    run writes.
+    run writes; a folder without a manifest but with ``diagnosis.json`` or
+    ``comparison.json`` (a report of an earlier version) the files a report
+    writes.
     """
     path = Path(folder) / MANIFEST
     try:
         m = json.loads(path.read_text())
     except (OSError, ValueError):
+        for sign, files in LEGACY_REPORT_FILES.items():
+            if (Path(folder) / sign).is_file():
+                return set(files)
         return None
     if not isinstance(m, dict):
         return None

@@ -130,3 +130,17 @@ def test_subfolders_are_never_deleted(tmp_path, force):
         (work / "a.txt").write_text("new")
     assert (out / "diagnosis" / "diagnosis.md").read_text() == "report"
     assert (out / "a.txt").exists()
+
+
+def test_a_legacy_diagnosis_folder_is_a_previous_output(tmp_path):
+    out = tmp_path / "diagnosis"
+    out.mkdir()
+    for name in ("diagnosis.md", "diagnosis.json", "signals.png"):
+        (out / name).write_text("old")
+    _fill(out)
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "manifest.json"]
+    (out / "a.txt").unlink()
+    (out / "manifest.json").unlink()
+    (out / "signals.png").write_text("not a diagnosis without diagnosis.json")
+    with pytest.raises(AreaError, match="did not write"):
+        _fill(out)
