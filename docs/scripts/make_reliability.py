@@ -45,8 +45,8 @@ A back-analysis is only worth something if it can be trusted and repeated.
 - **Nothing of the user's is deleted.** An output folder (`--out` of every
   pipeline) is replaced only when it does not exist, is empty, or holds a
   previous output of this tool: its `manifest.json` says `"tool":
-  "landlab-dipm"` and lists every file in it (a run manifest of an earlier
-  version counts too). Anything else is refused before any work starts, in one
+  "landlab-dipm"` and lists every file in it (a run manifest, a diagnosis or
+  a comparison of an earlier version counts too). Anything else is refused before any work starts, in one
   line, unless `--force`; an area folder (one holding `area.toml`, or the
   area being run) is refused even so. Sub-folders of the folder being
   replaced (`sweep/`, `diagnosis/`, `cache/`) are carried into the new one,
