@@ -46,13 +46,13 @@ A back-analysis is only worth something if it can be trusted and repeated.
   pipeline) is replaced only when it does not exist, is empty, or holds a
   previous output of this tool: its `manifest.json` says `"tool":
   "landlab-dipm"` and lists every file in it (a run manifest, a diagnosis or
-  a comparison of an earlier version counts too). Anything else is refused before any work starts, in one
-  line, unless `--force`; an area folder (one holding `area.toml`, or the
-  area being run) is refused even so. Sub-folders of the folder being
-  replaced (`sweep/`, `diagnosis/`, `cache/`) are carried into the new one,
-  never deleted. The location is checked before the run too: a real name
-  (not `.`), not a file, a parent that can be written
-  (`landlab_dipm.io.outdir`, `tests/io/test_outdir.py`).
+  a comparison of an earlier version counts too). Anything else is refused
+  before any work starts, in one line, unless `--force`; an area folder (one
+  holding `area.toml`, or the area being run) is refused even so.
+  Sub-folders of the folder being replaced (`sweep/`, `diagnosis/`,
+  `cache/`) are carried into the new one, never deleted. The location is
+  checked before the run too: a real name (not `.`), not a file, a parent
+  that can be written (`landlab_dipm.io.outdir`, `tests/io/test_outdir.py`).
 - **A mass balance that closes.** `scores.json` (`mass_balance`) and the
   console give released = deposited + in motion + outflow over the grid edge +
   outflow into no-data, the released volume and column count taken from the
