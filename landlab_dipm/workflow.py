@@ -8,14 +8,17 @@ without writing anything.
 import json
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numba
 import numpy as np
 
+from .balance import mass_balance
 from .component import DepthIntegratedParticleMethod
 from .io import OutputFolder, load_area, write_geopackage, write_geotiff, write_qml
+from .io.outdir import check_output_dir, marker
 from .io.styles import nice_maximum, write_ramp_qml
 from .io.writers import atomic_path
 from .manifest import build_manifest, sha256_file, utc_now
@@ -105,6 +108,7 @@ class RunResult:
     classes: np.ndarray | None = None
     timings: dict = field(default_factory=dict)
     out_dir: Path | None = None
+    mass_balance: dict | None = None
 
 
 def seed_particles(area, spacing):
@@ -145,10 +149,22 @@ def simulate(
         track_interval=2.0,
         track_stride=max(1, particles["x"].size // 4000),
         track_path=track_path,
+        **_nodata_option(area),
         **p,
     )
     dipm.run_until_rest(report_every=report_every, callback=progress)
     return dipm
+
+
+def _nodata_option(area):
+    """The component's ``nodata`` from area.toml ``[dem] nodata``.
+
+    ``"refuse"`` was enforced when the area loaded (no failure can reach a
+    no-data hole), so the component keeps its default there (``"sink"``: what
+    reaches no-data at the DEM's border is counted as outflow into no-data).
+    """
+    policy = getattr(area.config, "nodata", "refuse")
+    return {} if policy == "refuse" else {"nodata": policy}
 
 
 def simulated_affected(area, dipm):
@@ -231,20 +247,26 @@ def write_outputs(
     extra=None,
     manifest=None,
     tracks="decimated",
+    force=False,
 ):
     """Write rasters, GeoPackage, scores and maps into ``out_dir`` atomically.
 
     The folder is filled as a hidden sibling and swapped in at the end, so a
     failure at any point leaves the previous outputs as they were. With
     ``manifest`` (a dict), ``manifest.json`` is written last, with the SHA-256
-    of every raster and the end time. ``tracks`` is the mode of
-    :func:`~landlab_dipm.track_layers.select_tracks` (``"none"``: no
-    ``particle_tracks`` and ``particle_positions`` layers).
+    of every raster, the end time and the files written (``tool``, ``files``:
+    what marks the folder as this tool's output, see
+    :mod:`landlab_dipm.io.outdir`). ``force`` replaces a folder holding files
+    this tool did not write; the area's own folder is refused even so.
+    ``tracks`` is the mode of :func:`~landlab_dipm.track_layers.select_tracks`
+    (``"none"``: no ``particle_tracks`` and ``particle_positions`` layers).
     """
     geo = area.geo
     at = dipm.grid.at_node
     valid = np.isfinite(at["topographic__elevation"])
-    with OutputFolder(out_dir) as tmp:
+    with OutputFolder(
+        out_dir, force=force, areas=[area.config.root], kind="run"
+    ) as tmp:
         tmp = Path(tmp)
         for fname, (field_name, dtype, nodata, desc, units, cmap) in _RASTERS.items():
             values = np.where(valid, at[field_name], nodata)
@@ -329,6 +351,11 @@ def write_outputs(
                 "n": summary["parameters"]["manning_n"],
                 "i_cr (deg)": summary["parameters"]["critical_angle_deg"],
             }
+        if not dipm.at_rest:
+            text = {
+                **(text or {}),
+                "NOT AT REST": f"still moving at {dipm.time:.0f} s (max_time)",
+            }
         plot_runout_map(
             tmp / "map.png",
             elevation=at["topographic__elevation"],
@@ -352,6 +379,9 @@ def write_outputs(
                 f.name: sha256_file(f) for f in sorted(tmp.glob("*.tif"))
             }
             manifest["finished"] = utc_now()
+            manifest.update(
+                marker("run", [f.name for f in tmp.iterdir() if f.is_file()])
+            )
             with atomic_path(tmp / "manifest.json") as p:
                 Path(p).write_text(json.dumps(manifest, indent=2, allow_nan=False))
     return Path(out_dir)
@@ -366,7 +396,7 @@ def effect_spec(effect):
     return effect_to_spec(effect)
 
 
-def reproduce(manifest_path, *, out_dir=None, progress=None):
+def reproduce(manifest_path, *, out_dir=None, progress=None, force=False):
     """Re-run the run a manifest describes and compare its rasters.
 
     Returns
@@ -396,6 +426,7 @@ def reproduce(manifest_path, *, out_dir=None, progress=None):
         effects=effects,
         progress=progress,
         allow_outside=True,
+        force=force,
         **params,
     )
     new = json.loads((Path(out_dir) / "manifest.json").read_text())["outputs"]
@@ -418,16 +449,25 @@ def _covariate_kinds(area):
 def track_layers(dipm, geo, mode):
     """``particle_tracks`` (lines, M = time) and ``particle_positions`` of a run."""
     records = select_tracks(dipm.tracks.tracks(), mode, min_step=geo.dx / 2)
-    source = _source_of_pid(dipm)
+    source = _source_of_pid(dipm, records)
     return {
         "particle_tracks": track_lines(records, geo.crs, source_of_pid=source),
         "particle_positions": track_positions(records, geo.crs, source_of_pid=source),
     }
 
 
-def _source_of_pid(dipm):
+def _source_of_pid(dipm, tracks):
+    """The failure of every particle id in ``tracks`` (-1 if unknown).
+
+    Sized by the tracks too: particles that left the grid are dropped from
+    the live state but their tracks remain.
+    """
     p = dipm.particles
-    out = np.full(int(p.pid.max()) + 1 if p.size else 0, -1, dtype=np.int64)
+    top = max(
+        int(p.pid.max()) if p.size else -1,
+        int(tracks["pid"].max()) if tracks.size else -1,
+    )
+    out = np.full(top + 1, -1, dtype=np.int64)
     out[p.pid] = p.source
     return out
 
@@ -441,9 +481,15 @@ def run_area(
     samples_dir=None,
     allow_outside=False,
     tracks="decimated",
+    force=False,
     **overrides,
 ):
     """Load an area, run the DIPM, score it and write everything.
+
+    The output folder is checked before the simulation
+    (:func:`~landlab_dipm.io.outdir.check_output_dir`): a folder holding
+    files this tool did not write is refused unless ``force``, the area's own
+    folder always.
 
     Parameters
     ----------
@@ -471,6 +517,8 @@ def run_area(
     started = utc_now()
     area = load_area(name_or_path, samples_dir=samples_dir, allow_outside=allow_outside)
     params = model_parameters(area, **overrides)
+    out_dir = Path(out_dir) if out_dir is not None else Path("outputs") / area.name
+    check_output_dir(out_dir, force=force, areas=[area.config.root])
     t1 = time.perf_counter()
     timings["load_s"] = t1 - t0
     particles = seed_particles(area, params["spacing"])
@@ -483,19 +531,31 @@ def run_area(
     simulated = simulated_affected(area, dipm)
     t3 = time.perf_counter()
     timings["postprocess_s"] = t3 - t2
-    out_dir = Path(out_dir) if out_dir is not None else Path("outputs") / area.name
-    volume0 = float(dipm.particles.volume.sum() + dipm.outflow_volume)
+    balance = mass_balance(
+        dipm, float(np.sum(particles["volume"])), particles["x"].size
+    )
     extra = {
         "effects": [effect_spec(e) for e in effects],
         "run": {
             "simulated_time_s": dipm.time,
             "steps": dipm.n_steps,
             "at_rest": dipm.at_rest,
-            "n_particles": int(dipm.particles.size + dipm.n_removed),
-            "released_volume_m3": volume0,
-            "outflow_volume_m3": dipm.outflow_volume,
+            "n_particles": balance["n_columns"],
+            "released_volume_m3": balance["released_m3"],
+            "outflow_volume_m3": balance["outflow_m3"],
         },
+        "mass_balance": balance,
+        "at_rest": bool(dipm.at_rest),
+        "warnings": [],
     }
+    if not dipm.at_rest:
+        note = (
+            f"{area.name}: the flow was still moving at max_time ({dipm.time:.0f} "
+            "s): the maps are a snapshot, not a runout; not to be taken as "
+            "calibrated (raise max_time in area.toml [dipm] or --max-time)"
+        )
+        extra["warnings"].append(note)
+        warnings.warn(note, stacklevel=2)
     extra["timings"] = dict(timings)
     manifest = build_manifest(
         area.config,
@@ -514,6 +574,7 @@ def run_area(
         extra=extra,
         manifest=manifest,
         tracks=tracks,
+        force=force,
     )
     timings["write_s"] = time.perf_counter() - t3
     timings["total_s"] = time.perf_counter() - t0
@@ -529,4 +590,5 @@ def run_area(
         classes=classes,
         timings=timings,
         out_dir=out_dir,
+        mass_balance=balance,
     )

@@ -17,10 +17,9 @@ Runs are cached with dipm diagnose's, so the baseline is not run again.
 
 import sys
 from contextlib import ExitStack
-from pathlib import Path
 
 from .common import command_parser
-from .diagnose import add_common, make_runner, resolve
+from .diagnose import add_common, make_runner, resolve, run_cli
 
 PROG = "compare_area.py"
 
@@ -44,10 +43,9 @@ def main(argv=None, prog=PROG):
     from ..diagnostics import compare, write_comparison
     from ..effects.registry import make_effect
 
-    try:
+    def work():
         effects = [make_effect(spec) for spec in args.effect]
-        folder, name, cache = resolve(args)
-        out = args.out or Path("outputs") / name / "comparison"
+        folder, name, cache, out = resolve(args, "comparison")
         with ExitStack() as stack:
             runner, _ = make_runner(args, stack, folder, cache)
             comp = compare(
@@ -57,13 +55,14 @@ def main(argv=None, prog=PROG):
                 folds=args.folds,
                 allow_outside=args.allow_outside,
             )
-        write_comparison(out, comp)
-    except (ValueError, TypeError, OSError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted; finished runs are in the cache", file=sys.stderr)
-        return 130
+        write_comparison(out, comp, force=args.force)
+        return report(name, out, comp)
+
+    return run_cli(prog, args, work)
+
+
+def report(name, out, comp):
+    """Print the comparison's summary; exit code 0."""
     d = comp.as_dict()
     b, e = d["baseline"], d["extended"]
     print(

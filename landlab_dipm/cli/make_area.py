@@ -101,6 +101,9 @@ def parse_args(argv, prog=PROG):
         help="a paragraph appended to the folder's README.md (repeatable)",
     )
     ap.add_argument("--force", action="store_true", help="replace an existing area")
+    ap.add_argument(
+        "--verbose", action="store_true", help="the full trace of errors and warnings"
+    )
     return ap.parse_args(argv)
 
 
@@ -112,7 +115,15 @@ def main(argv=None, prog=PROG, command=("python", "pipelines/make_area.py")):
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parse_args(argv, prog)
+    from .cluster import one_line_warnings
+
+    with one_line_warnings(prog, verbose=args.verbose):
+        return _main(args, argv, prog, command)
+
+
+def _main(args, argv, prog, command):
     from ..io.importer import make_area, parse_covariate, parse_named_path
+    from .cluster import print_error
 
     try:
         covariates = [parse_covariate(s) for s in args.covariate]
@@ -140,7 +151,7 @@ def main(argv=None, prog=PROG, command=("python", "pipelines/make_area.py")):
             overwrite=args.force,
         )
     except (ValueError, TypeError, OSError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
+        print_error(prog, exc, verbose=args.verbose)
         return 2
     geo, f = report.geo, report.failures
     crs = f"{geo.crs.to_string()}{' (assumed)' if report.crs_assumed else ''}"

@@ -91,6 +91,9 @@ def parse_args(argv, prog=PROG):
         "number (default: at most 1000 tracks and 50,000 vertices), or none",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    from .cluster import add_output_options
+
+    add_output_options(ap)
     args = ap.parse_args(argv)
     if (args.area is None) == (args.reproduce is None):
         ap.error("give an AREA or --reproduce MANIFEST (not both)")
@@ -100,7 +103,16 @@ def parse_args(argv, prog=PROG):
 def main(argv=None, prog=PROG):
     """Run the command; returns the exit code."""
     args = parse_args(argv, prog)
+    from .cluster import one_line_warnings
+
+    with one_line_warnings(prog, verbose=args.verbose):
+        return _main(args, prog)
+
+
+def _main(args, prog):
+    from ..balance import balance_line
     from ..workflow import reproduce, run_area
+    from .cluster import print_error
 
     bar = None
 
@@ -124,7 +136,7 @@ def main(argv=None, prog=PROG):
     try:
         if args.reproduce is not None:
             res, identical = reproduce(
-                args.reproduce, out_dir=args.out, progress=progress
+                args.reproduce, out_dir=args.out, progress=progress, force=args.force
             )
         else:
             effects = []
@@ -138,6 +150,7 @@ def main(argv=None, prog=PROG):
                 effects=effects,
                 progress=progress,
                 allow_outside=args.allow_outside,
+                force=args.force,
                 tracks=args.tracks,
                 manning_n=args.manning_n,
                 critical_angle_deg=args.critical_angle,
@@ -147,7 +160,7 @@ def main(argv=None, prog=PROG):
                 max_time=args.max_time,
             )
     except (ValueError, TypeError, OSError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
+        print_error(prog, exc, verbose=args.verbose)
         return 2
     except KeyboardInterrupt:
         print(
@@ -159,19 +172,20 @@ def main(argv=None, prog=PROG):
         if bar is not None:
             bar.close()
     dipm, s, t = res.component, res.summary, res.timings
-    p = res.parameters
+    p, mb = res.parameters, res.mass_balance
     print(
         f"area {res.area.name}: n = {p['manning_n']:g}, "
         f"i_cr = {p['critical_angle_deg']:g} deg, K0 = {p['k0']:g}, "
         f"d0 = {p['spacing']:g} m, "
-        f"{dipm.particles.size + dipm.n_removed} columns, "
+        f"{mb['n_columns']} columns, "
         f"{res.area.failures.shape[0]} failures"
     )
     print(
         f"flow {'rested' if dipm.at_rest else 'still moving'} after "
         f"{dipm.time:.0f} s simulated ({dipm.n_steps} steps); "
-        f"outflow {dipm.outflow_volume:.0f} m3"
+        f"outflow {mb['outflow_m3']:.0f} m3"
     )
+    print(balance_line(mb))
     if s is not None:
         c = s["confusion"]
         print(f"{'':10}{'observed':>10}{'not obs.':>10}")

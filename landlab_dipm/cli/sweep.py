@@ -163,6 +163,9 @@ def parse_args(argv, prog=PROG):
         help="let area.toml name files outside the area folder",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    from .cluster import add_output_options
+
+    add_output_options(ap, force=False)
     args = ap.parse_args(_glue_negative(sys.argv[1:] if argv is None else argv))
     if args.threads is not None and args.threads < 1:
         ap.error("--threads must be at least 1")
@@ -231,9 +234,16 @@ def _check_targets(sweep, args):
 def main(argv=None, prog=PROG):
     """Run the command; returns the exit code."""
     args = parse_args(argv, prog)
+    from .cluster import one_line_warnings
+
+    with one_line_warnings(prog, verbose=args.verbose):
+        return _main(args, prog)
+
+
+def _main(args, prog):
     from ..probability import write_ensemble, write_sweep_probability
     from ..study import Sweep, study_area
-    from .cluster import start_client
+    from .cluster import print_error, start_client
 
     ensemble = args.ensemble is not None
     try:
@@ -249,7 +259,7 @@ def main(argv=None, prog=PROG):
         )
         _check_targets(sweep, args)
     except (ValueError, TypeError, OSError) as exc:
-        print(f"{prog}: error: {exc}", file=sys.stderr)
+        print_error(prog, exc, verbose=args.verbose)
         return 2
 
     def progress(it, total):
@@ -273,7 +283,7 @@ def main(argv=None, prog=PROG):
             )
             return 130
         except (ValueError, TypeError, OSError) as exc:
-            print(f"{prog}: error: {exc}", file=sys.stderr)
+            print_error(prog, exc, verbose=args.verbose)
             return 1
         except Exception as exc:
             if type(exc).__name__ != "KilledWorker":
@@ -296,7 +306,11 @@ def main(argv=None, prog=PROG):
             name: {"probability": _probability_entry(p)}
             for name, p in probability.items()
         }
-        cals = sweep.write(args.margin, search_counts=counts, extra=extra)
+        try:
+            cals = sweep.write(args.margin, search_counts=counts, extra=extra)
+        except (ValueError, TypeError, OSError) as exc:
+            print_error(prog, exc, verbose=args.verbose)
+            return 1
     for name, cal in cals.items():
         _print_calibration(name, cal, sweep)
     for name, p in probability.items():
@@ -342,6 +356,12 @@ def _print_calibration(name, cal, sweep):
         f"{r['manning_n'][1]:.3g}, i_cr {r['critical_angle_deg'][0]:.3g}-"
         f"{r['critical_angle_deg'][1]:.3g} deg"
     )
+    moving = cal.get("not_at_rest", {}).get("count", 0)
+    if moving:
+        print(
+            f"  {moving} run{'s' if moving > 1 else ''} still moving at max_time: "
+            "not counted as best or near-best (see sweep.csv, column counted)"
+        )
     if cal.get("unbracketed"):
         print(
             "  optimum NOT bracketed: best on the grid's "
