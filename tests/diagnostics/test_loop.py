@@ -142,7 +142,7 @@ KNOWN_FAILING = {
     },
     "verdict": {
         "wet_b": "measured on the along-bed model (K0 0.5, affected by flow "
-        "depth): water_uptake on wetness ranks first (+9.7 cross-validated, "
+        "depth): water_uptake on wetness ranks first (+9.5 to +9.7 cross-validated, "
         "threshold fitted at 0.618; baseline 67.5 % at n 0.08, i_cr 4, truth "
         "73.0 %) but is not significant; the other cases of this table were "
         "measured on the model before it and not re-run",
