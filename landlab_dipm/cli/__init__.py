@@ -8,18 +8,12 @@ call the ``main`` of :mod:`.run_area`, :mod:`.sweep`, :mod:`.diagnose`,
 arguments and do the same thing. :func:`add_cluster_options` and
 :func:`start_client` (:mod:`.cluster`) are the options the Dask-backed
 commands share; :func:`add_output_options`, :func:`one_line_warnings` and
-:func:`print_error` how every command speaks (one line per warning or error,
-the trace behind ``--verbose``).
+:func:`print_error` (:mod:`.messages`) how every command speaks (one line per
+warning or error, the trace behind ``--verbose``).
 """
 
-from .cluster import (
-    add_cluster_options,
-    add_output_options,
-    error_line,
-    one_line_warnings,
-    print_error,
-    start_client,
-)
+from .cluster import add_cluster_options, start_client
+from .messages import add_output_options, error_line, one_line_warnings, print_error
 
 __all__ = [
     "add_cluster_options",

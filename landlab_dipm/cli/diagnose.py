@@ -68,7 +68,7 @@ def add_common(ap):
         help="affected once the flow is this deep (m; default 0.1 or area.toml)",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
-    from .cluster import add_output_options
+    from .messages import add_output_options
 
     add_output_options(ap)
 
@@ -121,7 +121,7 @@ def resolve(args, what):
 
 def run_cli(prog, args, work):
     """``work()`` with one-line warnings and errors (exit 2), Ctrl-C exit 130."""
-    from .cluster import one_line_warnings, print_error
+    from .messages import one_line_warnings, print_error
 
     with one_line_warnings(prog, verbose=args.verbose):
         try:

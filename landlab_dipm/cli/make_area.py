@@ -115,7 +115,7 @@ def main(argv=None, prog=PROG, command=("python", "pipelines/make_area.py")):
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parse_args(argv, prog)
-    from .cluster import one_line_warnings
+    from .messages import one_line_warnings
 
     with one_line_warnings(prog, verbose=args.verbose):
         return _main(args, argv, prog, command)
@@ -123,7 +123,7 @@ def main(argv=None, prog=PROG, command=("python", "pipelines/make_area.py")):
 
 def _main(args, argv, prog, command):
     from ..io.importer import make_area, parse_covariate, parse_named_path
-    from .cluster import print_error
+    from .messages import print_error
 
     try:
         covariates = [parse_covariate(s) for s in args.covariate]

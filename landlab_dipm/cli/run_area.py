@@ -91,7 +91,7 @@ def parse_args(argv, prog=PROG):
         "number (default: at most 1000 tracks and 50,000 vertices), or none",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
-    from .cluster import add_output_options
+    from .messages import add_output_options
 
     add_output_options(ap)
     args = ap.parse_args(argv)
@@ -103,7 +103,7 @@ def parse_args(argv, prog=PROG):
 def main(argv=None, prog=PROG):
     """Run the command; returns the exit code."""
     args = parse_args(argv, prog)
-    from .cluster import one_line_warnings
+    from .messages import one_line_warnings
 
     with one_line_warnings(prog, verbose=args.verbose):
         return _main(args, prog)
@@ -112,7 +112,7 @@ def main(argv=None, prog=PROG):
 def _main(args, prog):
     from ..balance import balance_line
     from ..workflow import reproduce, run_area
-    from .cluster import print_error
+    from .messages import print_error
 
     bar = None
 

@@ -163,7 +163,7 @@ def parse_args(argv, prog=PROG):
         help="let area.toml name files outside the area folder",
     )
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
-    from .cluster import add_output_options
+    from .messages import add_output_options
 
     add_output_options(ap, force=False)
     args = ap.parse_args(_glue_negative(sys.argv[1:] if argv is None else argv))
@@ -234,7 +234,7 @@ def _check_targets(sweep, args):
 def main(argv=None, prog=PROG):
     """Run the command; returns the exit code."""
     args = parse_args(argv, prog)
-    from .cluster import one_line_warnings
+    from .messages import one_line_warnings
 
     with one_line_warnings(prog, verbose=args.verbose):
         return _main(args, prog)
@@ -243,7 +243,8 @@ def main(argv=None, prog=PROG):
 def _main(args, prog):
     from ..probability import write_ensemble, write_sweep_probability
     from ..study import Sweep, study_area
-    from .cluster import print_error, start_client
+    from .cluster import start_client
+    from .messages import print_error
 
     ensemble = args.ensemble is not None
     try:
