@@ -18,6 +18,7 @@ from .kernels.cell_list import (
 from .kernels.gravity import node_gradient
 from .kernels.grid_fields import (
     count_status,
+    covered_depth,
     mark_footprints,
     scatter_footprints,
     update_maxima,
@@ -45,6 +46,12 @@ __all__ = ["DepthIntegratedParticleMethod"]
 
 #: The no-data policies: what a column does at ground with no elevation.
 NODATA_POLICIES = {"sink": NODATA_SINK, "wall": NODATA_WALL}
+
+#: Smallest fraction of a cell the flow must cover for the cell to read a
+#: flow depth in ``landslide__max_flow_depth`` (and so be affected): one half,
+#: as a cell counts inside a mapped outline when its centre is inside
+#: (docs/theory.md, "Affected area").
+AFFECTED_COVER = 0.5
 
 
 def _positive(name, value, *, allow_zero=False):
@@ -108,7 +115,11 @@ class DepthIntegratedParticleMethod(Component):
         :class:`~landlab_dipm.effects.base.Effect`).
     affected_depth : float
         A node is affected (``landslide__affected``) once its maximum flow
-        depth reaches this depth (m), > 0.
+        depth reaches this depth (m), > 0. That depth is the flow's over the
+        part of the cell it covers, counted while it covers at least half
+        the cell (``AFFECTED_COVER``; a cell is inside a mapped outline when
+        its centre is), not the cell's volume over its area
+        (``landslide__flow_depth``).
     nodata : {"sink", "wall"}
         What a column does at ground with no elevation (NaN): "sink" removes
         it (its volume is counted as outflow into no-data), "wall" stops it
@@ -208,7 +219,8 @@ class DepthIntegratedParticleMethod(Component):
             "optional": False,
             "units": "m",
             "mapping": "node",
-            "doc": "Largest flow depth reached so far",
+            "doc": "Largest depth of the flow over the part of the cell it "
+            "covers, counted while it covers at least half the cell",
         },
         "landslide__max_speed": {
             "dtype": float,
@@ -381,6 +393,8 @@ class DepthIntegratedParticleMethod(Component):
         self._alloc_buffers()
         n_nodes = grid.number_of_nodes
         self._last_source = np.full(n_nodes, -1, dtype=np.int64)
+        self._cover = np.zeros(n_nodes)
+        self._covered_depth = np.zeros(n_nodes)
         self._codes = np.zeros(max(1024, 2 * state.size), dtype=np.int64)
         self._n_codes = 0
         for e in self._effects:
@@ -547,8 +561,13 @@ class DepthIntegratedParticleMethod(Component):
         at = self._grid.at_node
         depth = at["landslide__flow_depth"]
         self._scatter(depth, at["landslide__deposit_thickness"])
+        covered_depth(
+            p.x, p.y, p.volume, p.h, p.active, grid_geometry=self._geom,
+            cover=self._cover, out=self._covered_depth,
+            min_cover=AFFECTED_COVER, max_side=self._d_lim,
+        )  # fmt: skip
         update_maxima(
-            depth, p.vx, p.vy, p.node, p.active,
+            self._covered_depth, p.vx, p.vy, p.node, p.active,
             affected_depth=self._affected_depth,
             max_depth=at["landslide__max_flow_depth"],
             max_speed=at["landslide__max_speed"],

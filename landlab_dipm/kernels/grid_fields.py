@@ -10,7 +10,10 @@ of the flow, not of the particle count: a cell fully under a flow of height
 (the old "cloud in cell" weights smeared each column over four cells whatever
 its size). Parts of a square beyond the outermost nodes go to the edge cells,
 so the weights of each column sum to one and the grid holds exactly the
-particle volume. :func:`scatter_volume` keeps the bilinear weights for point
+particle volume. :func:`covered_depth` reads the same squares as the
+fraction of each cell they cover and the depth of the flow over that part:
+what the running maximum and the affected area are read from.
+:func:`scatter_volume` keeps the bilinear weights for point
 volumes. The scatters run serially: scattering under ``prange`` races and
 loses volume.
 """
@@ -22,6 +25,7 @@ from numba import njit
 
 __all__ = [
     "count_status",
+    "covered_depth",
     "scatter_footprints",
     "mark_footprints",
     "scatter_volume",
@@ -169,6 +173,93 @@ def scatter_footprints(
         depth,
         deposit,
     )
+
+
+@njit(cache=True)
+def _covered_depth(
+    x, y, volume, h, active, h_min, max_side, min_cover,
+    x0, y0, dx, nrows, ncols, cover, out,
+):  # fmt: skip
+    cover[:] = 0.0
+    out[:] = 0.0
+    for i in range(x.shape[0]):
+        if not active[i]:
+            continue
+        side = min(math.sqrt(volume[i] / max(h[i], h_min)), max_side) / dx
+        half = 0.5 * side
+        fx = (x[i] - x0) / dx
+        fy = (y[i] - y0) / dx
+        c0 = min(max(int(math.floor(fx - half + 0.5)), 0), ncols - 1)
+        c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
+        r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
+        r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
+        height = volume[i] / (side * side * dx * dx)
+        for r in range(r0, r1 + 1):
+            wy = _overlap(fy - half, fy + half, r, nrows)
+            if wy == 0.0:
+                continue
+            for c in range(c0, c1 + 1):
+                w = wy * _overlap(fx - half, fx + half, c, ncols)
+                k = r * ncols + c
+                cover[k] += w
+                out[k] += w * height
+    for k in range(out.shape[0]):
+        if cover[k] > 0.0 and cover[k] >= min_cover:
+            out[k] /= cover[k]
+        else:
+            out[k] = 0.0
+
+
+def covered_depth(
+    x, y, volume, h, active, *, grid_geometry, cover, out,
+    min_cover=0.5, h_min=1e-3, max_side=math.inf,
+):  # fmt: skip
+    """Depth of the flow over the part of each cell it covers, in place.
+
+    Column ``i`` covers the square of side ``sqrt(V_i / h_i)`` centred on it,
+    as in :func:`scatter_footprints` (same floor and cap). ``cover`` is the
+    fraction of each node's cell under the squares (their overlaps summed:
+    about 1 inside a flow, whose columns' areas ``V/h`` tile it), and ``out``
+    the mean height of the squares over that part: the depth of the flow
+    where it is, rather than its volume spread over the whole cell. Cells
+    covered by less than ``min_cover`` read 0. With ``min_cover = 1/2`` a
+    cell counts when the flow covers at least half of it, as a cell counts
+    inside a mapped outline when its centre is (for a straight edge, the
+    same thing): the rule of the affected area (docs/theory.md, "Affected
+    area").
+
+    Parameters
+    ----------
+    x, y, volume, h : ndarray of float
+        Position (m), volume ``V`` (m3) and height ``h`` (m) per column.
+    active : ndarray of bool
+        Columns in the flow.
+    grid_geometry : tuple
+        ``(x0, y0, dx, nrows, ncols)``.
+    cover, out : ndarray of float
+        Outputs: covered fraction of each cell, and depth (m) over it.
+    min_cover : float, optional
+        Smallest covered fraction at which a cell reads a depth.
+
+    Examples
+    --------
+    A 2 m column covering 4 m2 on a grid of 2 m cells, at (1.5, 2): it
+    covers 3/4 of the centre cell and 1/4 of its left neighbour; both read
+    its height 2 m over the part covered, the neighbour is under the half:
+
+    >>> import numpy as np
+    >>> cov, d = np.zeros(9), np.zeros(9)
+    >>> covered_depth(np.array([1.5]), np.array([2.0]), np.array([8.0]),
+    ...               np.array([2.0]), np.ones(1, bool), cover=cov, out=d,
+    ...               grid_geometry=(0.0, 0.0, 2.0, 3, 3))
+    >>> cov.reshape(3, 3)[1].tolist(), d.reshape(3, 3)[1].tolist()
+    ([0.25, 0.75, 0.0], [0.0, 2.0, 0.0])
+    """
+    x0, y0, dx, nrows, ncols = grid_geometry
+    _covered_depth(
+        x, y, volume, h, active, float(h_min), float(max_side), float(min_cover),
+        x0, y0, dx, nrows, ncols, cover, out,
+    )  # fmt: skip
 
 
 @njit(cache=True)

@@ -82,11 +82,15 @@ def test_random_runs_conserve_volume_and_cover_sources(seed, n, icr):
     dipm = DepthIntegratedParticleMethod(
         grid, manning_n=n, critical_angle_deg=icr, particles=parts
     )
-    # the source's nodes as deep as the affected depth (the rule of
-    # landslide__affected), from the scar the component wrote at the start
-    released = grid.at_node["landslide__released_thickness"].copy()
-    src_nodes = np.flatnonzero(released >= 0.1)
-    assert src_nodes.size > 0
+    # the source's nodes: those at least d0 inside the disc of columns, whose
+    # cells the columns' squares (side about 0.93 d0, reaching half of that
+    # beyond the outermost column) cover by more than half at the start, at
+    # a depth h0 >= 0.5 m over the affected depth (the rule of
+    # landslide__affected)
+    cx, cy = parts["x"].mean(), parts["y"].mean()
+    reach = np.hypot(parts["x"] - cx, parts["y"] - cy).max()
+    dist = np.hypot(grid.x_of_node - cx, grid.y_of_node - cy)
+    src_nodes = np.flatnonzero(dist <= reach - 5.0)
     v0 = parts["volume"].sum()
     dipm.run_until_rest(max_time=120.0)
     p = dipm.particles
