@@ -20,7 +20,7 @@ One step of length ``dt`` for the active columns:
    the bilinear interpolation of the node gradient (central differences,
    one-sided at the grid edges) at the midpoint of the move, predicted with
    the horizontal velocity at the start;
-5. semi-implicit Euler: trial velocity ``v* = v + dt (a_g + a_int)``, then the
+5. trial velocity ``v* = v + dt (a_g + a_int)``, then the
    implicit bed friction of eq. 4 on the speed: ``s = |v*| - dt g cos(theta)
    tan(i_cr) |v*|^m``; ``u = 0`` if ``s <= 0``, else ``u`` solves
    ``u + dt g n^2 h^(-4/3) u^2 = s`` (``h`` floored at ``h_min``), taken along

@@ -1,28 +1,30 @@
 """The affected area is a property of the flow, not of the particle count.
 
-A cell is affected when the flow over it was at least ``affected_depth`` deep,
-the depth being the volume of the columns over it, each spread over the area
-it covers (``V/h``). Refining the particle spacing ``d0`` (dx/2, dx/3, dx/4)
-must then leave the affected area and the accuracy index nearly unchanged:
-within 3 % of each other in area and 1.5 points in accuracy (the tolerances
-of the physics issue; the old nearest-node rule moved mtsthelens_2021 from
-52.4 to 48.3 % when d0 was halved).
+A cell is affected when the flow covered at least half of it at a depth of at
+least ``affected_depth`` over the part it covered, each column standing on
+the area it covers (``V/h``; kernels/grid_fields.covered_depth). Refining the
+particle spacing ``d0`` (dx/2, dx/3, dx/4) must then leave the affected area
+and the accuracy index nearly unchanged: within 3 % of each other in area and
+1.5 points in accuracy (the tolerances of the physics issue; the old
+nearest-node rule moved mtsthelens_2021 from 52.4 to 48.3 % when d0 was
+halved).
 
 The parameters are fixed in advance: the paper's averages (n 0.1, i_cr 6 deg)
 and the calibrated point of the real case (n 0.2, i_cr 11 deg, the point the
-physics issue measured). Measured on the commit that added this test
-(areas in cells at dx/2, dx/3, dx/4):
+physics issue measured). Measured at 9b84d9b (the cover rule; areas in cells
+at dx/2, dx/3, dx/4):
 
-- mtsthelens_2021, n 0.2, i_cr 11: 317, 323, 320 (1.9 %); 54.1, 54.5, 54.5 %
-- mtsthelens_2021, n 0.1, i_cr 6: 579, 577, 560 (3.4 %); 36.1, 36.2, 37.3 %
-- tomisato, n 0.1, i_cr 6: 4253, 4378, 4411 (3.7 %); 71.7, 72.7, 72.7 %
+- mtsthelens_2021, n 0.2, i_cr 11: 185, 184, 186 (1.1 %); 54.9, 54.0, 54.7 %
+- mtsthelens_2021, n 0.1, i_cr 6: 401, 372, 357 (12.3 %); 45.7, 47.9, 47.8 %
+- tomisato, n 0.1, i_cr 6: 3150, 3129, 3107 (1.4 %); 60.3, 60.0, 59.5 %
 
-At dx/2 a thin sheet is still resolution-limited: once columns spread beyond
-``d_lim`` each reads its own kernel height (about half of ``h0``) and the sheet
-becomes separate blobs with gaps; the gaps close as ``d0`` shrinks (the
-differences fall from dx/2 -> dx/3 to dx/3 -> dx/4: 125 then 33 cells on
-tomisato). Those two cases miss the 3 % by a few tenths and are strict known
-failures; the accuracy index holds in all three.
+(With the volume-average rule before it: 317, 323, 320; 579, 577, 560, 3.4 %;
+4253, 4378, 4411, 3.7 %.) At the paper's defaults mtsthelens runs far beyond
+its track as a thin sheet that breaks into columns farther apart than
+``d_lim``: each then reads its own kernel height and covers a square of at
+most ``d_lim`` a side, which is larger at coarser spacing, so the coarsest
+spacing counts the most cells (dx/2 -> dx/3: -29 cells, dx/3 -> dx/4: -15).
+That case misses both tolerances and is a strict known failure.
 """
 
 import os
@@ -62,7 +64,8 @@ CASES = [
         6.0,
         id="mtsthelens-paper-defaults",
         marks=pytest.mark.xfail(
-            strict=True, reason="area 3.4 % apart (dx/4 lower), docstring"
+            strict=True,
+            reason="area 12.3 % and accuracy 2.2 points apart (thin sheet), docstring",
         ),
     ),
     pytest.param(
@@ -70,12 +73,9 @@ CASES = [
         0.1,
         6.0,
         id="tomisato-paper-defaults",
-        marks=[
-            pytest.mark.xfail(strict=True, reason="area 3.7 % apart (dx/2 lower)"),
-            pytest.mark.skipif(
-                not SLOW, reason="13 min on one core: DIPM_SLOW_TESTS=1"
-            ),
-        ],
+        marks=pytest.mark.skipif(
+            not SLOW, reason="13 min on one core: DIPM_SLOW_TESTS=1"
+        ),
     ),
 ]
 
