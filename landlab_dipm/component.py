@@ -33,6 +33,7 @@ from .kernels.motion import (
     advance,
     find_nonfinite,
 )
+from .kernels.neighbours import build_pair_list, relative_displacement
 from .kernels.time_step import (
     max_acceleration,
     max_speed_and_height,
@@ -141,7 +142,9 @@ class DepthIntegratedParticleMethod(Component):
         ``g`` (m s-2).
     reorder_interval : int
         Steps between compactions that drop the columns which left the grid
-        (the particle state itself is put in cell order every step).
+        (the particle state itself is put in cell order whenever the
+        neighbour list is rebuilt, see ``VERLET_SKIN`` and
+        :attr:`neighbour_rebuilds`).
     threads : int, optional
         Threads for the parallel kernels. By default one per
         ``PARTICLES_PER_THREAD`` active columns, at most numba's thread count:
@@ -261,6 +264,13 @@ class DepthIntegratedParticleMethod(Component):
     #: that makes more than about 4 cells per column (columns scattered over a
     #: wide area), (2, 1) and then (1, 1) are used instead.
     CELL_REACH = (4, 2)
+
+    #: Skin of the neighbour list as a fraction of ``d_lim``: pairs closer
+    #: than ``d_lim (1 + skin)`` are listed, and the list (with the cell
+    #: sort and the reorder into cell order) is rebuilt once a column has
+    #: moved more than half the skin relative to the flow's common drift,
+    #: when columns leave the flow, and after a compaction.
+    VERLET_SKIN = 0.25
 
     #: Active columns per thread when ``threads`` is not given.
     PARTICLES_PER_THREAD = 20_000
@@ -390,6 +400,7 @@ class DepthIntegratedParticleMethod(Component):
         self._tracks = TrackRecorder(
             track_interval, track_stride, track_max_records, track_path
         )
+        self._n_rebuilds = 0
         self._alloc_buffers()
         n_nodes = grid.number_of_nodes
         self._last_source = np.full(n_nodes, -1, dtype=np.int64)
@@ -488,9 +499,16 @@ class DepthIntegratedParticleMethod(Component):
         self._order = np.zeros(n, dtype=np.int64)
         self._status = np.zeros(n, dtype=np.int64)
         self._cell_start = np.zeros(1, dtype=np.int64)
+        self._x_ref = np.zeros(n)
+        self._y_ref = np.zeros(n)
+        self._halo = (np.zeros(0), np.zeros(0), np.zeros(0))
+        self._pairs = None  # the neighbour list, rebuilt before it is used
 
     def _sort_into_cells(self):
-        """Bin particles into cells of side d_lim and store them in cell order.
+        """Bin particles into cells and store them in cell order.
+
+        Cells are ``radius / kx`` wide and ``radius / ky`` high, ``radius``
+        being the neighbour list's ``d_lim (1 + VERLET_SKIN)``.
 
         Every array of the particle state is gathered into cell order (active
         particles first), so the interaction reads neighbours contiguously.
@@ -505,8 +523,9 @@ class DepthIntegratedParticleMethod(Component):
         # Fine cells cut candidate pairs, but the counting sort scans every
         # cell: over a wide, sparsely covered area fall back to coarser ones.
         budget = 4 * p.size + 4096
+        radius = self._list_radius()
         for kx, ky in (self.CELL_REACH, (2, 1), (1, 1)):
-            size_x, size_y = self._d_lim / kx, self._d_lim / ky
+            size_x, size_y = radius / kx, radius / ky
             ncx = int((xmax - xmin) // size_x) + 1
             ncy = int((ymax - ymin) // size_y) + 1
             ncells = ncx * ncy
@@ -528,16 +547,46 @@ class DepthIntegratedParticleMethod(Component):
         gather(self._cell_of, self._order, out=self._cell_sorted)
         return self._cell_sorted, self._cell_start, None, ncx, ncy, kx, ky
 
-    def _refresh_heights(self):
-        """Sort into cells, then interaction accelerations and column heights."""
+    def _list_radius(self):
+        return self._d_lim * (1.0 + self.VERLET_SKIN)
+
+    def _pairs_valid(self):
+        """The neighbour list still holds every pair closer than ``d_lim``."""
+        if self._pairs is None:
+            return False
+        p = self._p
+        moved = relative_displacement(
+            p.x, p.y, self._x_ref, self._y_ref, p.active, bounds=self._pairs.bounds
+        )
+        return moved <= 0.5 * self.VERLET_SKIN * self._d_lim
+
+    def _rebuild_pairs(self):
+        """Sort into cells (reordering the state), then list the pairs."""
         cells = self._sort_into_cells()  # reorders the arrays: fetch them after
+        p = self._p
+        self._pairs = build_pair_list(
+            p.x, p.y, cells=cells, radius=self._list_radius(), out=self._pairs
+        )
+        self._x_ref[:] = p.x
+        self._y_ref[:] = p.y
+        nhalo = int(self._pairs.halo_off[-1])
+        if self._halo[0].shape[0] < nhalo:
+            size = nhalo + nhalo // 4 + 16
+            self._halo = (np.zeros(size), np.zeros(size), np.zeros(size))
+        self._n_rebuilds += 1
+
+    def _refresh_heights(self):
+        """Interaction accelerations and column heights (list rebuilt if due)."""
+        if not self._pairs_valid():
+            self._rebuild_pairs()
         p = self._p
         pair_interaction(
             p.x,
             p.y,
             p.volume,
             p.h0,
-            cells=cells,
+            pairs=self._pairs,
+            active=p.active,
             d0=self._d0,
             d_lim=self._d_lim,
             k0=self._k0,
@@ -545,6 +594,7 @@ class DepthIntegratedParticleMethod(Component):
             gravity=self._g,
             kappa=self._kappa,
             out=(self._ax, self._ay, p.h),
+            work=self._halo,
         )
 
     def _scatter(self, depth, deposit=None):
@@ -613,6 +663,15 @@ class DepthIntegratedParticleMethod(Component):
     def n_steps(self):
         """Internal time steps taken."""
         return self._n_steps
+
+    @property
+    def neighbour_rebuilds(self):
+        """Times the neighbour list (and the cell order) has been rebuilt.
+
+        ``neighbour_rebuilds / n_steps`` is the rebuild rate; the list is
+        built once more at the start, before the first step.
+        """
+        return self._n_rebuilds
 
     @property
     def at_rest(self):
@@ -807,6 +866,8 @@ class DepthIntegratedParticleMethod(Component):
             n_left, v_left = count_status(self._status, p.volume, code)
             self._outflow[kind] += v_left
             self._removed[kind] += n_left
+            if n_left:
+                self._pairs = None  # the list must not hold columns that left
         if self._effects:
             before = p.total_volume()
             for e in self._effects:

@@ -26,8 +26,11 @@ One pass over the neighbours of every particle computes both
   ``V = h0 * sqrt(3)/2 * d0**2`` read exactly ``h0`` (see
   :func:`hex_kernel_sum`).
 
-The loop gathers (each particle writes only its own entries), so it runs in
-parallel with results independent of the number of threads.
+Each pair within ``d_lim`` is evaluated once, from a half neighbour list
+(:mod:`.neighbours`), and its force and kernel weight are given to both
+columns; the list is cut into fixed chunks with a halo buffer each, added in
+chunk order, so the loop runs in parallel with results independent of the
+number of threads (to the last bit).
 
 Cells need not be square: with cells ``d_lim/kx`` wide and ``d_lim/ky`` high
 the search covers ``(2 kx + 1)/kx x (2 ky + 1)/ky`` times ``d_lim**2``
@@ -42,6 +45,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._config import FASTMATH
+from .neighbours import build_pair_list
 
 __all__ = ["wendland_c2", "hex_kernel_sum", "pair_interaction"]
 
@@ -111,129 +115,98 @@ def hex_kernel_sum(d0, support):
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
-def _pair_interaction(
-    x,
-    y,
-    volume,
-    h0,
-    cell_of,
-    cell_start,
-    order,
-    ncx,
-    ncy,
-    kx,
-    ky,
-    d_lim,
-    force_coef,
-    height_coef,
-    ax,
-    ay,
-    h,
-):
-    n = x.shape[0]
+def _pair_forces(
+    x, y, volume, h0, active, start, nbr, bounds, halo_end, halo_off, d_lim,
+    ax, ay, h, halo_x, halo_y, halo_h,
+):  # fmt: skip
+    # Raw sums, each pair once: chunk b owns particles bounds[b]:bounds[b+1]
+    # and writes their sums directly; what it gives to particles beyond its
+    # end goes to its halo (halo_*[halo_off[b] + j - bounds[b+1]]).
     d_lim2 = d_lim * d_lim
     inv_r = 1.0 / d_lim
-    for i in prange(n):
-        c = cell_of[i]
-        if c < 0:
+    for b in prange(bounds.shape[0] - 1):
+        lo = bounds[b]
+        hi = bounds[b + 1]
+        off = halo_off[b] - hi
+        for i in range(lo, hi):
             ax[i] = 0.0
             ay[i] = 0.0
             h[i] = 0.0
-            continue
-        cy = c // ncx
-        cx = c - cy * ncx
-        c_lo = max(cx - kx, 0)
-        c_hi = min(cx + kx, ncx - 1)
-        xi = x[i]
-        yi = y[i]
-        vi = volume[i]
-        h0i = h0[i]
-        sx = 0.0
-        sy = 0.0
-        sh = 0.0
-        for row in range(max(cy - ky, 0), min(cy + ky, ncy - 1) + 1):
-            start = cell_start[row * ncx + c_lo]
-            stop = cell_start[row * ncx + c_hi + 1]
-            for k in range(start, stop):
-                j = order[k]
+        for k in range(halo_off[b], halo_off[b + 1]):
+            halo_x[k] = 0.0
+            halo_y[k] = 0.0
+            halo_h[k] = 0.0
+        for i in range(lo, hi):
+            if not active[i]:
+                continue
+            xi = x[i]
+            yi = y[i]
+            vi = volume[i]
+            h0i = h0[i]
+            sx = 0.0
+            sy = 0.0
+            sh = vi  # the column itself, W(0) = 1
+            for k in range(start[i], start[i + 1]):
+                j = nbr[k]
                 dx = xi - x[j]
                 dy = yi - y[j]
                 r2 = dx * dx + dy * dy
                 if r2 < d_lim2:
                     r = math.sqrt(r2)
-                    sh += volume[j] * _wendland(r * inv_r)
+                    w = _wendland(r * inv_r)
+                    vj = volume[j]
+                    sh += vj * w
+                    fx = 0.0
+                    fy = 0.0
                     if r > 0.0:
                         # f_ij * weight: (h0_i + h0_j)/2 * 2 V_i V_j/(V_i + V_j)
-                        vj = volume[j]
                         s = (h0i + h0[j]) * vi * vj / (vi + vj) * (d_lim - r) / r
-                        sx += s * dx
-                        sy += s * dy
-        ax[i] = force_coef * sx / vi
-        ay[i] = force_coef * sy / vi
-        h[i] = height_coef * sh
+                        fx = s * dx
+                        fy = s * dy
+                        sx += fx
+                        sy += fy
+                    if j < hi:
+                        ax[j] -= fx
+                        ay[j] -= fy
+                        h[j] += vi * w
+                    else:
+                        halo_x[off + j] -= fx
+                        halo_y[off + j] -= fy
+                        halo_h[off + j] += vi * w
+            ax[i] += sx
+            ay[i] += sy
+            h[i] += sh
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
-def _pair_interaction_sorted(
-    x,
-    y,
-    volume,
-    h0,
-    cell_of,
-    cell_start,
-    ncx,
-    ncy,
-    kx,
-    ky,
-    d_lim,
-    force_coef,
-    height_coef,
-    ax,
-    ay,
-    h,
-):
-    # Same as _pair_interaction for particles stored in cell order: the
-    # neighbours of a cell row range are contiguous, no indirection, so the
-    # masked inner loop vectorises.
-    n = x.shape[0]
-    d_lim2 = d_lim * d_lim
-    inv_r = 1.0 / d_lim
-    for i in prange(n):
-        c = cell_of[i]
-        if c < 0:
-            ax[i] = 0.0
-            ay[i] = 0.0
-            h[i] = 0.0
-            continue
-        cy = c // ncx
-        cx = c - cy * ncx
-        c_lo = max(cx - kx, 0)
-        c_hi = min(cx + kx, ncx - 1)
-        xi = x[i]
-        yi = y[i]
-        vi = volume[i]
-        h0i = h0[i]
-        sx = 0.0
-        sy = 0.0
-        sh = 0.0
-        for row in range(max(cy - ky, 0), min(cy + ky, ncy - 1) + 1):
-            start = cell_start[row * ncx + c_lo]
-            stop = cell_start[row * ncx + c_hi + 1]
-            for j in range(start, stop):
-                dx = xi - x[j]
-                dy = yi - y[j]
-                r2 = dx * dx + dy * dy
-                if r2 < d_lim2:
-                    r = math.sqrt(r2)
-                    sh += volume[j] * _wendland(r * inv_r)
-                    if r > 0.0:
-                        vj = volume[j]
-                        s = (h0i + h0[j]) * vi * vj / (vi + vj) * (d_lim - r) / r
-                        sx += s * dx
-                        sy += s * dy
-        ax[i] = force_coef * sx / vi
-        ay[i] = force_coef * sy / vi
-        h[i] = height_coef * sh
+def _reduce_halos(
+    volume, active, bounds, halo_end, halo_off, force_coef, height_coef,
+    ax, ay, h, halo_x, halo_y, halo_h,
+):  # fmt: skip
+    # Adds the halos into each chunk in chunk order (so the sums do not
+    # depend on the thread count), then scales the sums.
+    nchunks = bounds.shape[0] - 1
+    for c in prange(nchunks):
+        lo = bounds[c]
+        hi = bounds[c + 1]
+        for b in range(c):
+            if halo_end[b] <= lo:
+                continue
+            off = halo_off[b] - bounds[b + 1]
+            for i in range(lo, min(hi, halo_end[b])):
+                ax[i] += halo_x[off + i]
+                ay[i] += halo_y[off + i]
+                h[i] += halo_h[off + i]
+        for i in range(lo, hi):
+            if active[i]:
+                vi = volume[i]
+                ax[i] = force_coef * ax[i] / vi
+                ay[i] = force_coef * ay[i] / vi
+                h[i] = height_coef * h[i]
+            else:
+                ax[i] = 0.0
+                ay[i] = 0.0
+                h[i] = 0.0
 
 
 def pair_interaction(
@@ -242,7 +215,9 @@ def pair_interaction(
     volume,
     h0,
     *,
-    cells,
+    cells=None,
+    pairs=None,
+    active=None,
     d0,
     d_lim,
     k0,
@@ -250,8 +225,13 @@ def pair_interaction(
     gravity,
     kappa,
     out=None,
+    work=None,
 ):
     """Interaction acceleration (eq. 3) and column height of every particle.
+
+    Each pair is evaluated once and its force given to both columns
+    (Newton's third law); the sums are independent of the thread count
+    (see :mod:`~landlab_dipm.kernels.neighbours`).
 
     Parameters
     ----------
@@ -261,14 +241,22 @@ def pair_interaction(
         Column volume ``V`` (m3).
     h0 : ndarray of float
         Initial column height ``h0`` (m) used by eq. 3.
-    cells : tuple
+    cells : tuple, optional
         ``(cell_of, cell_start, order, ncx, ncy[, kx, ky])`` from
-        :func:`~landlab_dipm.kernels.cell_list.build_cell_list`. A particle's
-        neighbours are searched ``kx`` cells to either side and ``ky`` rows up
-        and down (default 1 and 1), so cells must be at least ``d_lim / kx``
-        wide and ``d_lim / ky`` high. Particles in cell -1 are skipped. ``order=None``
+        :func:`~landlab_dipm.kernels.cell_list.build_cell_list`: the pairs
+        are listed from it (radius ``d_lim``). A particle's neighbours are
+        searched ``kx`` cells to either side and ``ky`` rows up and down
+        (default 1 and 1), so cells must be at least ``d_lim / kx`` wide and
+        ``d_lim / ky`` high. Particles in cell -1 are skipped. ``order=None``
         states that the particles are already stored in cell order
         (``cell_start`` then indexes them directly), the fast path.
+    pairs : PairList, optional
+        Instead of ``cells``: a half list from
+        :func:`~landlab_dipm.kernels.neighbours.build_pair_list` of radius at
+        least ``d_lim`` (a Verlet list with a skin), listing active
+        particles only.
+    active : ndarray of bool, optional
+        With ``pairs``: the particles taking part (default all).
     d0 : float
         Initial particle spacing ``d0`` (m).
     d_lim : float
@@ -283,6 +271,9 @@ def pair_interaction(
         Lattice sum from :func:`hex_kernel_sum`.
     out : tuple of ndarray, optional
         ``(ax, ay, h)`` arrays to fill.
+    work : tuple of ndarray, optional
+        Three float arrays of at least ``pairs.halo_off[-1]`` for the chunk
+        halos (allocated when missing or short).
 
     Returns
     -------
@@ -312,18 +303,24 @@ def pair_interaction(
     if out is None:
         out = (np.empty(n), np.empty(n), np.empty(n))
     ax, ay, h = out
-    cell_of, cell_start, order, ncx, ncy = cells[:5]
-    kx, ky = cells[5:] if len(cells) == 7 else (1, 1)
+    if pairs is None:
+        if cells is None:
+            raise ValueError("pair_interaction: give cells= or pairs=")
+        pairs = build_pair_list(x, y, cells=cells, radius=d_lim)
+        active = cells[0] >= 0
+    elif active is None:
+        active = np.ones(n, dtype=np.bool_)
+    nhalo = int(pairs.halo_off[-1])
+    if work is None or work[0].shape[0] < nhalo:
+        work = (np.empty(nhalo), np.empty(nhalo), np.empty(nhalo))
     force_coef = gravity * alpha / 3.0 * k0 / d0**2
     height_coef = 7.0 / (math.pi * d_lim**2) / kappa
-    if order is None:
-        _pair_interaction_sorted(
-            x, y, volume, h0, cell_of, cell_start, ncx, ncy, kx, ky, d_lim,
-            force_coef, height_coef, ax, ay, h,
-        )  # fmt: skip
-    else:
-        _pair_interaction(
-            x, y, volume, h0, cell_of, cell_start, order, ncx, ncy, kx, ky,
-            d_lim, force_coef, height_coef, ax, ay, h,
-        )  # fmt: skip
+    _pair_forces(
+        x, y, volume, h0, active, pairs.start, pairs.nbr, pairs.bounds,
+        pairs.halo_end, pairs.halo_off, d_lim, ax, ay, h, *work,
+    )  # fmt: skip
+    _reduce_halos(
+        volume, active, pairs.bounds, pairs.halo_end, pairs.halo_off,
+        force_coef, height_coef, ax, ay, h, *work,
+    )  # fmt: skip
     return ax, ay, h

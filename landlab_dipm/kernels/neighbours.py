@@ -1,0 +1,243 @@
+"""Half neighbour list (Verlet list with a skin) and its chunk layout.
+
+Every pair of columns closer than ``radius = d_lim + skin`` is listed once,
+under the smaller of its two indices (Newton's third law: the pair force is
+evaluated once and given to both, see
+:func:`~landlab_dipm.kernels.interaction.pair_interaction`). The list is
+stored compressed: the partners of particle ``i`` are
+``nbr[start[i]:start[i + 1]]``, all larger than ``i``.
+
+A list built with a skin stays valid while no pair has closed in by more
+than the skin: the component rebuilds it (and puts the particles in cell
+order then, not every step) once :func:`relative_displacement` exceeds half
+the skin. The displacement is measured relative to the common drift of the
+flow (the centre of the box of all displacements, ``u``): the change of a
+pair's separation is ``(dr_i - u) - (dr_j - u)``, at most twice the largest
+``|dr_i - u|``, so a mass that slides as a whole keeps its list.
+
+The particles are cut into fixed chunks of consecutive indices (their number
+depends on the particle count only, never on the thread count). A chunk
+writes the forces of its own particles directly and those it gives to
+particles beyond its end into a halo buffer of its own; the halos are then
+added in chunk order. The sums are therefore the same on any number of
+threads, to the last bit.
+"""
+
+from collections import namedtuple
+
+import numpy as np
+from numba import njit, prange
+
+from ._config import FASTMATH
+
+__all__ = [
+    "PairList",
+    "CHUNK_SIZE",
+    "build_pair_list",
+    "relative_displacement",
+]
+
+#: Target number of particles per chunk of the pair loop.
+CHUNK_SIZE = 8192
+
+#: ``start, nbr`` (the compressed half list), ``bounds`` (chunk ``b`` is
+#: particles ``bounds[b]:bounds[b + 1]``), ``halo_end`` (its pairs reach
+#: particles up to ``halo_end[b] - 1``) and ``halo_off`` (where its halo
+#: starts in the halo buffers, ``halo_off[-1]`` their length).
+PairList = namedtuple("PairList", "start nbr bounds halo_end halo_off")
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
+def _scan_pairs(
+    x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, radius2,
+    fill, start, nbr,
+):  # fmt: skip
+    # fill=False: count the partners of each particle into start[i + 1];
+    # fill=True: write them at nbr[start[i]:]. With the particles in cell
+    # order (has_order False) only the rows from the particle's own up are
+    # scanned, and its own row from the next particle on.
+    n = x.shape[0]
+    for i in prange(n):
+        c = cell_of[i]
+        if c < 0:
+            if not fill:
+                start[i + 1] = 0
+            continue
+        cy = c // ncx
+        cx = c - cy * ncx
+        c_lo = max(cx - kx, 0)
+        c_hi = min(cx + kx, ncx - 1)
+        xi = x[i]
+        yi = y[i]
+        row_lo = max(cy - ky, 0) if has_order else cy
+        count = 0
+        pos = start[i] if fill else 0
+        for row in range(row_lo, min(cy + ky, ncy - 1) + 1):
+            lo = cell_start[row * ncx + c_lo]
+            hi = cell_start[row * ncx + c_hi + 1]
+            if not has_order and row == cy:
+                lo = i + 1
+            for k in range(lo, hi):
+                j = order[k] if has_order else k
+                if j <= i:
+                    continue
+                dx = xi - x[j]
+                dy = yi - y[j]
+                if dx * dx + dy * dy < radius2:
+                    if fill:
+                        nbr[pos] = j
+                        pos += 1
+                    else:
+                        count += 1
+        if not fill:
+            start[i + 1] = count
+
+
+@njit(cache=True)
+def _prefix(start):
+    start[0] = 0
+    for i in range(1, start.shape[0]):
+        start[i] += start[i - 1]
+
+
+@njit(cache=True, parallel=True)
+def _halo_layout(start, nbr, bounds, halo_end):
+    for b in prange(bounds.shape[0] - 1):
+        hi = bounds[b + 1]
+        end = hi
+        for k in range(start[bounds[b]], start[hi]):
+            if nbr[k] + 1 > end:
+                end = nbr[k] + 1
+        halo_end[b] = end
+
+
+def chunk_bounds(n, chunk_size=CHUNK_SIZE):
+    """Chunk edges of ``n`` particles: a function of ``n`` alone.
+
+    Examples
+    --------
+    >>> chunk_bounds(20000).tolist()
+    [0, 6666, 13333, 20000]
+    """
+    nchunks = max(1, -(-n // chunk_size))
+    return (np.arange(nchunks + 1, dtype=np.int64) * n) // nchunks
+
+
+def build_pair_list(x, y, *, cells, radius, chunk_size=CHUNK_SIZE, out=None):
+    """Half list of the pairs closer than ``radius``, and its chunk layout.
+
+    Parameters
+    ----------
+    x, y : ndarray of float
+        Positions (m).
+    cells : tuple
+        ``(cell_of, cell_start, order, ncx, ncy[, kx, ky])`` as for
+        :func:`~landlab_dipm.kernels.interaction.pair_interaction`; cells at
+        least ``radius / kx`` wide and ``radius / ky`` high. ``order=None``:
+        the particles are stored in cell order (the fast path, cut into
+        chunks of about ``chunk_size``); with an ``order`` the list is one
+        chunk.
+    radius : float
+        List radius (m): ``d_lim`` plus the skin.
+    out : PairList, optional
+        A previous list whose arrays are reused when large enough.
+
+    Returns
+    -------
+    PairList
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from landlab_dipm.kernels.cell_list import bin_particles, build_cell_list
+    >>> x = np.array([0.0, 1.0, 5.0, 1.5]); y = np.zeros(4)
+    >>> cell_of = bin_particles(x, y, np.ones(4, bool), origin=(0.0, 0.0),
+    ...                         cell_size=2.0, shape=(1, 3))
+    >>> start, order = build_cell_list(cell_of, 3)
+    >>> pl = build_pair_list(x, y, cells=(cell_of, start, order, 3, 1),
+    ...                      radius=2.0)
+    >>> [pl.nbr[pl.start[i]:pl.start[i + 1]].tolist() for i in range(4)]
+    [[1, 3], [3], [], []]
+    """
+    n = x.shape[0]
+    cell_of, cell_start, order, ncx, ncy = cells[:5]
+    kx, ky = cells[5:] if len(cells) == 7 else (1, 1)
+    has_order = order is not None
+    if not has_order:
+        order = np.empty(0, dtype=np.int64)
+        bounds = chunk_bounds(n, chunk_size)
+    else:
+        bounds = np.array([0, n], dtype=np.int64)
+    start = out.start if out is not None and out.start.shape[0] == n + 1 else None
+    if start is None:
+        start = np.zeros(n + 1, dtype=np.int64)
+    r2 = float(radius) ** 2
+    dummy = np.empty(0, dtype=np.int32)
+    _scan_pairs(
+        x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, r2,
+        False, start, dummy,
+    )  # fmt: skip
+    _prefix(start)
+    total = int(start[n])
+    nbr = out.nbr if out is not None and out.nbr.shape[0] >= total else None
+    if nbr is None:
+        nbr = np.empty(total + total // 4 + 16, dtype=np.int32)
+    _scan_pairs(
+        x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, r2,
+        True, start, nbr,
+    )  # fmt: skip
+    halo_end = np.empty(bounds.shape[0] - 1, dtype=np.int64)
+    _halo_layout(start, nbr, bounds, halo_end)
+    halo_off = np.zeros(bounds.shape[0], dtype=np.int64)
+    np.cumsum(halo_end - bounds[1:], out=halo_off[1:])
+    return PairList(start, nbr, bounds, halo_end, halo_off)
+
+
+@njit(cache=True, parallel=True)
+def _displacement_box(x, y, x_ref, y_ref, active, bounds, box):
+    for b in prange(bounds.shape[0] - 1):
+        lo_x = np.inf
+        hi_x = -np.inf
+        lo_y = np.inf
+        hi_y = -np.inf
+        for i in range(bounds[b], bounds[b + 1]):
+            if active[i]:
+                dx = x[i] - x_ref[i]
+                dy = y[i] - y_ref[i]
+                lo_x = min(lo_x, dx)
+                hi_x = max(hi_x, dx)
+                lo_y = min(lo_y, dy)
+                hi_y = max(hi_y, dy)
+        box[b, 0] = lo_x
+        box[b, 1] = hi_x
+        box[b, 2] = lo_y
+        box[b, 3] = hi_y
+
+
+def relative_displacement(x, y, x_ref, y_ref, active, *, bounds=None):
+    """Largest displacement since ``(x_ref, y_ref)`` relative to the drift.
+
+    The half-diagonal of the box that holds every active particle's
+    displacement: no particle has moved farther than this from the box
+    centre, so no pair's separation has changed by more than twice it.
+
+    Examples
+    --------
+    A mass sliding as a whole has not moved at all, relative to itself:
+
+    >>> import numpy as np
+    >>> x = np.array([0.0, 1.0]); y = np.zeros(2); on = np.ones(2, bool)
+    >>> float(relative_displacement(x + 3.0, y, x, y, on))
+    0.0
+    >>> float(relative_displacement(x + [0.0, 0.6], y + [0.0, 0.8], x, y, on))
+    0.5
+    """
+    if bounds is None:
+        bounds = chunk_bounds(x.shape[0])
+    box = np.empty((bounds.shape[0] - 1, 4))
+    _displacement_box(x, y, x_ref, y_ref, active, bounds, box)
+    wx = box[:, 1].max() - box[:, 0].min()
+    wy = box[:, 3].max() - box[:, 2].min()
+    if not (np.isfinite(wx) and np.isfinite(wy)):
+        return 0.0
+    return 0.5 * float(np.hypot(wx, wy))
