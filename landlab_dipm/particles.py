@@ -94,20 +94,24 @@ class ParticleState:
     def reorder(self, order):
         """Reorder every array by the permutation ``order``, in place.
 
-        Each array is gathered into a spare buffer of its own that then swaps
-        with it, so repeated reordering allocates nothing after the first
-        call.
+        Each array is gathered into a spare buffer that then takes its place,
+        the array it replaces becoming the spare for the next array of the
+        same dtype: one spare per dtype, so a reorder allocates nothing
+        after the first call and costs one array of each dtype in memory.
+        An array fetched before a reorder is a spare after it: fetch the
+        arrays again (``particles.x``) after every reorder.
         """
         from .kernels.cell_list import gather
 
         spare = self.__dict__.setdefault("_spare", {})
         for name, arr in self.arrays.items():
-            buf = spare.get(name)
-            if buf is None or buf.shape != arr.shape or buf.dtype != arr.dtype:
+            key = (arr.dtype.str, arr.shape)
+            buf = spare.get(key)
+            if buf is None:
                 buf = np.empty_like(arr)
             gather(arr, order, out=buf)
             self.arrays[name] = buf
-            spare[name] = arr
+            spare[key] = arr
 
     def nbytes_per_particle(self):
         """State memory per particle (bytes)."""
