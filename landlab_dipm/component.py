@@ -413,6 +413,7 @@ class DepthIntegratedParticleMethod(Component):
         self._p.node[:] = nearest_node(self._p.x, self._p.y, grid_geometry=self._geom)
         self._refresh_heights()
         self._scatter(grid.at_node["landslide__released_thickness"])
+        self._dirty_rows = None  # every node, the first time
         self._record_grid()
 
     # ------------------------------------------------------------------
@@ -597,20 +598,30 @@ class DepthIntegratedParticleMethod(Component):
             work=self._halo,
         )
 
-    def _scatter(self, depth, deposit=None):
-        """Depth (and deposit of the columns at rest) of the columns, in place."""
+    def _scatter(self, depth, deposit=None, dirty_rows=None):
+        """Depth (and deposit of the columns at rest) of the columns, in place.
+
+        Returns the node rows written (see
+        :func:`~landlab_dipm.kernels.grid_fields.scatter_footprints`).
+        """
         p = self._p
-        scatter_footprints(
+        return scatter_footprints(
             p.x, p.y, p.volume, p.h, p.active, grid_geometry=self._geom,
             depth=depth, deposit=deposit, vx=p.vx, vy=p.vy,
             rest_speed=self._rest_speed, max_side=self._d_lim,
+            dirty_rows=dirty_rows,
         )  # fmt: skip
 
     def _record_grid(self):
         p = self._p
         at = self._grid.at_node
         depth = at["landslide__flow_depth"]
-        self._scatter(depth, at["landslide__deposit_thickness"])
+        # Only the node rows the columns cover are cleared and visited by the
+        # scatter and the maxima: the depths are zero elsewhere (the fields
+        # are the same as with every node visited).
+        rows = self._scatter(
+            depth, at["landslide__deposit_thickness"], dirty_rows=self._dirty_rows
+        )
         covered_depth(
             p.x, p.y, p.volume, p.h, p.active, grid_geometry=self._geom,
             cover=self._cover, out=self._covered_depth,
@@ -622,7 +633,9 @@ class DepthIntegratedParticleMethod(Component):
             max_depth=at["landslide__max_flow_depth"],
             max_speed=at["landslide__max_speed"],
             affected=at["landslide__affected"],
+            rows=rows, ncols=self._geom[4],
         )  # fmt: skip
+        self._dirty_rows = rows
         if self._codes.shape[0] - self._n_codes < p.size:
             self._compact_codes()
         self._n_codes = mark_footprints(

@@ -64,11 +64,17 @@ def _scatter_footprints(
     ncols,
     depth,
     deposit,
+    row_lo,
+    row_hi,
 ):
-    depth[:] = 0.0
+    # Only rows row_lo..row_hi can hold anything: zero those; return the
+    # rows written now (an empty range, (nrows, -1), if none).
+    depth[row_lo * ncols : (row_hi + 1) * ncols] = 0.0
     if deposit.shape[0] > 0:
-        deposit[:] = 0.0
+        deposit[row_lo * ncols : (row_hi + 1) * ncols] = 0.0
     inv_area = 1.0 / (dx * dx)
+    written_lo = nrows
+    written_hi = -1
     for i in range(x.shape[0]):
         if not active[i]:
             continue
@@ -82,6 +88,8 @@ def _scatter_footprints(
         r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
         v = volume[i] * inv_area / (side * side)
         at_rest = deposit.shape[0] > 0 and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
+        written_lo = min(written_lo, r0)
+        written_hi = max(written_hi, r1)
         for r in range(r0, r1 + 1):
             wy = _overlap(fy - half, fy + half, r, nrows)
             if wy == 0.0:
@@ -92,6 +100,7 @@ def _scatter_footprints(
                 depth[k] += w
                 if at_rest:
                     deposit[k] += w
+    return written_lo, written_hi
 
 
 def scatter_footprints(
@@ -109,6 +118,7 @@ def scatter_footprints(
     rest_speed=0.0,
     h_min=1e-3,
     max_side=math.inf,
+    dirty_rows=None,
 ):
     """Depth at node of columns spread over the area they cover, in place.
 
@@ -128,6 +138,16 @@ def scatter_footprints(
     deposit : ndarray of float, optional
         Output: the same for the columns slower than ``rest_speed``; needs
         ``vx`` and ``vy``.
+    dirty_rows : tuple of int, optional
+        ``(first, last)`` node rows outside which ``depth`` and ``deposit``
+        are known to be zero (what the previous call returned): only these
+        are cleared. By default every node is.
+
+    Returns
+    -------
+    tuple of int
+        ``(first, last)`` node rows written (``(nrows, -1)`` if none), the
+        ``dirty_rows`` of the next call.
 
     Examples
     --------
@@ -140,11 +160,13 @@ def scatter_footprints(
     >>> scatter_footprints(np.array([1.0]), np.array([1.0]), np.array([8.0]),
     ...                    np.array([2.0]), one, depth=depth,
     ...                    grid_geometry=(0.0, 0.0, 2.0, 3, 3))
+    (0, 1)
     >>> depth.reshape(3, 3).tolist()
     [[0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.0, 0.0, 0.0]]
     >>> scatter_footprints(np.array([2.0]), np.array([2.0]), np.array([8.0]),
-    ...                    np.array([2.0]), one, depth=depth,
+    ...                    np.array([2.0]), one, depth=depth, dirty_rows=(0, 1),
     ...                    grid_geometry=(0.0, 0.0, 2.0, 3, 3))
+    (1, 2)
     >>> depth.reshape(3, 3).tolist()
     [[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 0.0]]
     """
@@ -154,7 +176,9 @@ def scatter_footprints(
         vx = vy = x
     elif vx is None or vy is None:
         raise ValueError("scatter_footprints: deposit needs vx and vy")
-    _scatter_footprints(
+    lo, hi = (0, nrows - 1) if dirty_rows is None else dirty_rows
+    lo, hi = max(int(lo), 0), min(int(hi), nrows - 1)
+    written = _scatter_footprints(
         x,
         y,
         volume,
@@ -172,7 +196,10 @@ def scatter_footprints(
         ncols,
         depth,
         deposit,
+        lo,
+        hi,
     )
+    return int(written[0]), int(written[1])
 
 
 @njit(cache=True)
@@ -327,9 +354,10 @@ def scatter_volume(x, y, volume, active, *, grid_geometry, out=None):
 
 @njit(cache=True)
 def _update_maxima(
-    depth, vx, vy, node, active, affected_depth, max_depth, max_speed, affected
-):
-    for k in range(depth.shape[0]):
+    depth, vx, vy, node, active, affected_depth, max_depth, max_speed, affected,
+    k_lo, k_hi,
+):  # fmt: skip
+    for k in range(k_lo, k_hi):
         if depth[k] > max_depth[k]:
             max_depth[k] = depth[k]
         if max_depth[k] >= affected_depth:
@@ -346,14 +374,18 @@ def _update_maxima(
 
 
 def update_maxima(
-    depth, vx, vy, node, active, *, affected_depth, max_depth, max_speed, affected
-):
+    depth, vx, vy, node, active, *, affected_depth, max_depth, max_speed, affected,
+    rows=None, ncols=None,
+):  # fmt: skip
     """Fold the current state into the running maxima, in place.
 
     ``max_depth`` takes the node-wise maximum of ``depth``, and a node is
     ``affected`` once its maximum depth reaches ``affected_depth`` (m), so
     the two rasters agree by construction. The nearest node of every active
-    particle takes its speed into ``max_speed``.
+    particle takes its speed into ``max_speed``. With ``rows=(first, last)``
+    and ``ncols``, only the nodes of those rows are visited for the depth
+    (``depth`` must be zero elsewhere, as after :func:`scatter_footprints`,
+    whose return value they are): the result is the same.
 
     Examples
     --------
@@ -365,6 +397,10 @@ def update_maxima(
     >>> md.tolist(), ms.tolist(), af.tolist()
     ([0.05, 2.0, 0.0], [0.0, 0.0, 5.0], [0, 1, 0])
     """
+    k_lo, k_hi = 0, depth.shape[0]
+    if rows is not None:
+        k_lo = max(0, int(rows[0]) * ncols)
+        k_hi = min(depth.shape[0], max(k_lo, (int(rows[1]) + 1) * ncols))
     _update_maxima(
         depth,
         vx,
@@ -375,6 +411,8 @@ def update_maxima(
         max_depth,
         max_speed,
         affected,
+        k_lo,
+        k_hi,
     )
 
 
