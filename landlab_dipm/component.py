@@ -33,7 +33,11 @@ from .kernels.motion import (
     advance,
     find_nonfinite,
 )
-from .kernels.neighbours import build_pair_list, relative_displacement
+from .kernels.neighbours import (
+    build_pair_list,
+    relative_displacement,
+    resting_columns,
+)
 from .kernels.time_step import (
     max_acceleration,
     max_speed_and_height,
@@ -272,6 +276,12 @@ class DepthIntegratedParticleMethod(Component):
     #: when columns leave the flow, and after a compaction.
     VERLET_SKIN = 0.25
 
+    #: Skip the columns at rest whose listed neighbours are all at rest, in
+    #: the interaction and the motion, until a moving column reaches them
+    #: (:func:`~landlab_dipm.kernels.neighbours.resting_columns`). Off when
+    #: an effect may set a resting column moving (``Effect.keeps_rest``).
+    SKIP_RESTING = True
+
     #: Active columns per thread when ``threads`` is not given.
     PARTICLES_PER_THREAD = 20_000
 
@@ -401,6 +411,10 @@ class DepthIntegratedParticleMethod(Component):
             track_interval, track_stride, track_max_records, track_path
         )
         self._n_rebuilds = 0
+        self._skipped = 0
+        self._skip_resting = self.SKIP_RESTING and all(
+            e.keeps_rest for e in self._effects
+        )
         self._alloc_buffers()
         n_nodes = grid.number_of_nodes
         self._last_source = np.full(n_nodes, -1, dtype=np.int64)
@@ -500,6 +514,11 @@ class DepthIntegratedParticleMethod(Component):
         self._order = np.zeros(n, dtype=np.int64)
         self._status = np.zeros(n, dtype=np.int64)
         self._cell_start = np.zeros(1, dtype=np.int64)
+        self._f_spare = np.zeros(n)
+        self._frozen = np.zeros(n, dtype=np.bool_)
+        self._moving = np.zeros(n, dtype=np.bool_)
+        self._n_frozen = 0
+        self._can_freeze = False  # until an advance has set the velocities
         self._x_ref = np.zeros(n)
         self._y_ref = np.zeros(n)
         self._halo = (np.zeros(0), np.zeros(0), np.zeros(0))
@@ -546,6 +565,11 @@ class DepthIntegratedParticleMethod(Component):
         build_cell_list(self._cell_of, ncells, out=(self._cell_start, self._order))
         p.reorder(self._order)
         gather(self._cell_of, self._order, out=self._cell_sorted)
+        # the accelerations follow their columns (resting ones keep theirs)
+        gather(self._ax, self._order, out=self._f_spare)
+        self._ax, self._f_spare = self._f_spare, self._ax
+        gather(self._ay, self._order, out=self._f_spare)
+        self._ay, self._f_spare = self._f_spare, self._ay
         return self._cell_sorted, self._cell_start, None, ncx, ncy, kx, ky
 
     def _list_radius(self):
@@ -581,6 +605,13 @@ class DepthIntegratedParticleMethod(Component):
         if not self._pairs_valid():
             self._rebuild_pairs()
         p = self._p
+        if self._can_freeze and self._skip_resting:
+            _, self._n_frozen = resting_columns(
+                p.vx, p.vy, p.active, pairs=self._pairs, out=self._frozen
+            )
+        elif self._n_frozen:
+            self._frozen[:] = False
+            self._n_frozen = 0
         pair_interaction(
             p.x,
             p.y,
@@ -588,6 +619,7 @@ class DepthIntegratedParticleMethod(Component):
             p.h0,
             pairs=self._pairs,
             active=p.active,
+            frozen=self._frozen,
             d0=self._d0,
             d_lim=self._d_lim,
             k0=self._k0,
@@ -685,6 +717,11 @@ class DepthIntegratedParticleMethod(Component):
         built once more at the start, before the first step.
         """
         return self._n_rebuilds
+
+    @property
+    def skipped_column_steps(self):
+        """Column-steps skipped because the column and its neighbours rested."""
+        return self._skipped
 
     @property
     def at_rest(self):
@@ -846,9 +883,14 @@ class DepthIntegratedParticleMethod(Component):
         displacement of every column by ``courant * d0`` (see
         :mod:`~landlab_dipm.kernels.time_step`).
         """
-        p = self._p
         self._refresh_heights()
+        p = self._p
         dt = min(self.calc_time_step(), dt_limit)
+        moving = p.active
+        if self._n_frozen:
+            # resting columns stay as they are: advance the others only
+            moving = np.greater(p.active, self._frozen, out=self._moving)
+            self._skipped += self._n_frozen
         advance(
             p.x,
             p.y,
@@ -858,7 +900,7 @@ class DepthIntegratedParticleMethod(Component):
             h=p.h,
             n=p.manning_n,
             tan_icr=p.tan_icr,
-            active=p.active,
+            active=moving,
             bed_gradient=self._grad,
             grid_geometry=self._geom,
             dt=dt,
@@ -868,6 +910,9 @@ class DepthIntegratedParticleMethod(Component):
             node=p.node,
             status=self._status,
         )
+        if self._n_frozen:
+            np.logical_or(moving, self._frozen, out=p.active)
+        self._can_freeze = True
         k = find_nonfinite(p.x, p.y, p.vx, p.vy, p.active, status=self._status)
         if k >= 0:
             raise FloatingPointError(

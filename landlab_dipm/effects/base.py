@@ -23,11 +23,17 @@ class Effect:
         Node fields the effect reads; checked when the component is built.
     params : dict
         Current parameter values.
+    keeps_rest : bool
+        The effect never sets a column at rest moving (default False).
     """
 
     name = "effect"
     requires = ()
     param_bounds = {}
+    #: True when the effect never sets a column at rest moving by itself
+    #: (it changes nothing a column at rest depends on): the component may
+    #: then skip resting columns (``SKIP_RESTING``).
+    keeps_rest = False
 
     def __init__(self, **params):
         unknown = set(params) - set(self.default_params())

@@ -81,6 +81,8 @@ class BedEntrainment(Effect):
     """
 
     name = "bed_entrainment"
+    #: Only columns faster than min_speed entrain.
+    keeps_rest = True
     param_bounds = {"E": (0.0, 0.1), "min_speed": (0.0, 100.0)}
 
     @classmethod

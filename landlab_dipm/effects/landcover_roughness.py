@@ -127,6 +127,8 @@ class LandcoverRoughness(Effect):
     """
 
     name = "landcover_roughness"
+    #: n matters only to a moving column (friction stops one at rest first).
+    keeps_rest = True
     param_bounds = {"factor": (0.05, 20.0)}
 
     @classmethod

@@ -116,12 +116,14 @@ def hex_kernel_sum(d0, support):
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _pair_forces(
-    x, y, volume, h0, active, start, nbr, bounds, halo_end, halo_off, d_lim,
-    ax, ay, h, halo_x, halo_y, halo_h,
+    x, y, volume, h0, active, frozen, start, nbr, bounds, halo_end, halo_off,
+    d_lim, ax, ay, h, halo_x, halo_y, halo_h,
 ):  # fmt: skip
     # Raw sums, each pair once: chunk b owns particles bounds[b]:bounds[b+1]
     # and writes their sums directly; what it gives to particles beyond its
     # end goes to its halo (halo_*[halo_off[b] + j - bounds[b+1]]).
+    # Frozen particles keep their values: pairs of two are skipped, and the
+    # share of a frozen particle in a pair with a moving one is not added.
     d_lim2 = d_lim * d_lim
     inv_r = 1.0 / d_lim
     for b in prange(bounds.shape[0] - 1):
@@ -129,9 +131,10 @@ def _pair_forces(
         hi = bounds[b + 1]
         off = halo_off[b] - hi
         for i in range(lo, hi):
-            ax[i] = 0.0
-            ay[i] = 0.0
-            h[i] = 0.0
+            if not frozen[i]:
+                ax[i] = 0.0
+                ay[i] = 0.0
+                h[i] = 0.0
         for k in range(halo_off[b], halo_off[b + 1]):
             halo_x[k] = 0.0
             halo_y[k] = 0.0
@@ -139,6 +142,7 @@ def _pair_forces(
         for i in range(lo, hi):
             if not active[i]:
                 continue
+            fi = frozen[i]
             xi = x[i]
             yi = y[i]
             vi = volume[i]
@@ -148,6 +152,9 @@ def _pair_forces(
             sh = vi  # the column itself, W(0) = 1
             for k in range(start[i], start[i + 1]):
                 j = nbr[k]
+                fj = frozen[j]
+                if fi and fj:
+                    continue
                 dx = xi - x[j]
                 dy = yi - y[j]
                 r2 = dx * dx + dy * dy
@@ -165,22 +172,24 @@ def _pair_forces(
                         fy = s * dy
                         sx += fx
                         sy += fy
-                    if j < hi:
-                        ax[j] -= fx
-                        ay[j] -= fy
-                        h[j] += vi * w
-                    else:
-                        halo_x[off + j] -= fx
-                        halo_y[off + j] -= fy
-                        halo_h[off + j] += vi * w
-            ax[i] += sx
-            ay[i] += sy
-            h[i] += sh
+                    if not fj:
+                        if j < hi:
+                            ax[j] -= fx
+                            ay[j] -= fy
+                            h[j] += vi * w
+                        else:
+                            halo_x[off + j] -= fx
+                            halo_y[off + j] -= fy
+                            halo_h[off + j] += vi * w
+            if not fi:
+                ax[i] += sx
+                ay[i] += sy
+                h[i] += sh
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _reduce_halos(
-    volume, active, bounds, halo_end, halo_off, force_coef, height_coef,
+    volume, active, frozen, bounds, halo_end, halo_off, force_coef, height_coef,
     ax, ay, h, halo_x, halo_y, halo_h,
 ):  # fmt: skip
     # Adds the halos into each chunk in chunk order (so the sums do not
@@ -194,10 +203,14 @@ def _reduce_halos(
                 continue
             off = halo_off[b] - bounds[b + 1]
             for i in range(lo, min(hi, halo_end[b])):
+                if frozen[i]:
+                    continue
                 ax[i] += halo_x[off + i]
                 ay[i] += halo_y[off + i]
                 h[i] += halo_h[off + i]
         for i in range(lo, hi):
+            if frozen[i]:
+                continue
             if active[i]:
                 vi = volume[i]
                 ax[i] = force_coef * ax[i] / vi
@@ -218,6 +231,7 @@ def pair_interaction(
     cells=None,
     pairs=None,
     active=None,
+    frozen=None,
     d0,
     d_lim,
     k0,
@@ -257,6 +271,12 @@ def pair_interaction(
         particles only.
     active : ndarray of bool, optional
         With ``pairs``: the particles taking part (default all).
+    frozen : ndarray of bool, optional
+        With ``pairs``: columns at rest whose neighbours are all at rest
+        (:func:`~landlab_dipm.kernels.neighbours.resting_columns`); their
+        entries of ``out`` are left as they are (the values of the last
+        call, which have not changed), and their pairs with one another are
+        skipped.
     d0 : float
         Initial particle spacing ``d0`` (m).
     d_lim : float
@@ -310,17 +330,19 @@ def pair_interaction(
         active = cells[0] >= 0
     elif active is None:
         active = np.ones(n, dtype=np.bool_)
+    if frozen is None:
+        frozen = np.zeros(n, dtype=np.bool_)
     nhalo = int(pairs.halo_off[-1])
     if work is None or work[0].shape[0] < nhalo:
         work = (np.empty(nhalo), np.empty(nhalo), np.empty(nhalo))
     force_coef = gravity * alpha / 3.0 * k0 / d0**2
     height_coef = 7.0 / (math.pi * d_lim**2) / kappa
     _pair_forces(
-        x, y, volume, h0, active, pairs.start, pairs.nbr, pairs.bounds,
+        x, y, volume, h0, active, frozen, pairs.start, pairs.nbr, pairs.bounds,
         pairs.halo_end, pairs.halo_off, d_lim, ax, ay, h, *work,
     )  # fmt: skip
     _reduce_halos(
-        volume, active, pairs.bounds, pairs.halo_end, pairs.halo_off,
+        volume, active, frozen, pairs.bounds, pairs.halo_end, pairs.halo_off,
         force_coef, height_coef, ax, ay, h, *work,
     )  # fmt: skip
     return ax, ay, h

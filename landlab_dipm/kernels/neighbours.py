@@ -35,6 +35,7 @@ __all__ = [
     "CHUNK_SIZE",
     "build_pair_list",
     "relative_displacement",
+    "resting_columns",
 ]
 
 #: Target number of particles per chunk of the pair loop.
@@ -241,3 +242,78 @@ def relative_displacement(x, y, x_ref, y_ref, active, *, bounds=None):
     if not (np.isfinite(wx) and np.isfinite(wy)):
         return 0.0
     return 0.5 * float(np.hypot(wx, wy))
+
+
+@njit(cache=True, parallel=True)
+def _rest_forward(vx, vy, active, start, nbr, bounds, frozen):
+    for b in prange(bounds.shape[0] - 1):
+        for i in range(bounds[b], bounds[b + 1]):
+            f = active[i] and vx[i] == 0.0 and vy[i] == 0.0
+            if f:
+                for k in range(start[i], start[i + 1]):
+                    j = nbr[k]
+                    if vx[j] != 0.0 or vy[j] != 0.0:
+                        f = False
+                        break
+            frozen[i] = f
+
+
+@njit(cache=True)
+def _wake_backward(vx, vy, active, start, nbr, frozen):
+    # a moving column wakes the partners listed under it (serial: each
+    # write is a plain store, none races)
+    count = 0
+    for i in range(vx.shape[0]):
+        if active[i] and (vx[i] != 0.0 or vy[i] != 0.0):
+            for k in range(start[i], start[i + 1]):
+                frozen[nbr[k]] = False
+    for i in range(vx.shape[0]):
+        if frozen[i]:
+            count += 1
+    return count
+
+
+def resting_columns(vx, vy, active, *, pairs, out=None):
+    """Columns at rest whose every listed neighbour is at rest too.
+
+    A column that ended the last step with velocity exactly zero did not
+    move in it (its move is ``dt`` times its new velocity); if no column
+    within the neighbour list's radius moved either, its pair forces and
+    height are those it had, and the step will leave it at rest again (the
+    yield stress held it against the same forces). Such a column can be
+    skipped in every pass until a moving column enters its list.
+
+    Parameters
+    ----------
+    vx, vy : ndarray of float
+        Velocities after the last step.
+    active : ndarray of bool
+    pairs : PairList
+        The current neighbour list.
+    out : ndarray of bool, optional
+
+    Returns
+    -------
+    frozen : ndarray of bool
+    count : int
+        Number of frozen columns.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from landlab_dipm.kernels.cell_list import bin_particles, build_cell_list
+    >>> x = np.array([0.0, 1.0, 5.0]); y = np.zeros(3); on = np.ones(3, bool)
+    >>> cell_of = bin_particles(x, y, on, origin=(0.0, 0.0), cell_size=2.0,
+    ...                         shape=(1, 3))
+    >>> start, order = build_cell_list(cell_of, 3)
+    >>> pl = build_pair_list(x, y, cells=(cell_of, start, order, 3, 1), radius=2.0)
+    >>> frozen, n = resting_columns(np.array([0.0, 0.5, 0.0]), np.zeros(3), on,
+    ...                             pairs=pl)
+    >>> frozen.tolist(), n
+    ([False, False, True], 1)
+    """
+    if out is None:
+        out = np.zeros(vx.shape[0], dtype=np.bool_)
+    _rest_forward(vx, vy, active, pairs.start, pairs.nbr, pairs.bounds, out)
+    n = _wake_backward(vx, vy, active, pairs.start, pairs.nbr, out)
+    return out, int(n)

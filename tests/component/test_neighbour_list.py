@@ -1,0 +1,74 @@
+"""The neighbour list with a skin, and the skipping of columns at rest."""
+
+import numpy as np
+
+from landlab_dipm import DepthIntegratedParticleMethod
+from landlab_dipm.kernels.cell_list import bin_particles, build_cell_list
+from landlab_dipm.kernels.neighbours import build_pair_list, relative_displacement
+
+
+def _run(make_plane, make_patch, skip, steps=500):
+    grid = make_plane(shape=(30, 60), dx=10.0, slope_deg=25.0, flat_from=250.0)
+    patch = make_patch(120.0, 150.0, 30.0, 5.0, 2.0, round_patch=True)
+
+    class Model(DepthIntegratedParticleMethod):
+        SKIP_RESTING = skip
+
+    dipm = Model(grid, particles=patch)
+    for _ in range(steps):
+        dipm._substep(1.0)
+    return dipm
+
+
+def test_half_list_holds_every_pair_once():
+    rng = np.random.default_rng(4)
+    x = rng.uniform(0, 60, 500)
+    y = rng.uniform(0, 40, 500)
+    radius = 6.0
+    for sort in (False, True):
+        ncx, ncy = int(60 // 3.0) + 1, int(40 // 3.0) + 1
+        cell_of = bin_particles(x, y, np.ones(500, bool), origin=(0.0, 0.0),
+                                cell_size=(3.0, 3.0), shape=(ncy, ncx))  # fmt: skip
+        start, order = build_cell_list(cell_of, ncx * ncy)
+        xs, ys, cells = x, y, (cell_of, start, order, ncx, ncy, 2, 2)
+        if sort:
+            xs, ys = x[order], y[order]
+            cells = (cell_of[order], start, None, ncx, ncy, 2, 2)
+        pl = build_pair_list(xs, ys, cells=cells, radius=radius, chunk_size=64)
+        got = {
+            (i, int(j))
+            for i in range(500)
+            for j in pl.nbr[pl.start[i] : pl.start[i + 1]]
+        }
+        d = np.hypot(xs[:, None] - xs[None, :], ys[:, None] - ys[None, :])
+        ii, jj = np.nonzero(d < radius)
+        want = {(int(i), int(j)) for i, j in zip(ii, jj, strict=True) if i < j}
+        assert got == want
+        assert len(pl.bounds) - 1 == (8 if sort else 1)
+
+
+def test_drift_does_not_count_as_displacement():
+    x = np.arange(5.0)
+    y = np.zeros(5)
+    on = np.ones(5, bool)
+    assert relative_displacement(x + 7.0, y - 3.0, x, y, on) == 0.0
+    moved = relative_displacement(x + [0, 0, 1.0, 0, 0], y, x, y, on)
+    assert moved == 0.5  # half the spread: no pair closed in by more than 1
+
+
+def test_list_is_reused_and_resting_columns_skipped_alike(make_plane, make_patch):
+    a = _run(make_plane, make_patch, skip=False)
+    b = _run(make_plane, make_patch, skip=True)
+    assert a.n_steps == b.n_steps == 500
+    assert a.neighbour_rebuilds < 0.5 * a.n_steps  # the list outlives steps
+    assert a.skipped_column_steps == 0
+    assert b.skipped_column_steps > 50 * b.particles.size  # deposited early
+    for name in ("x", "y", "vx", "vy", "h", "pid", "active"):
+        np.testing.assert_allclose(
+            getattr(a.particles, name), getattr(b.particles, name), rtol=0,
+            atol=1e-9, err_msg=name,
+        )  # fmt: skip
+    for field in ("landslide__max_flow_depth", "landslide__affected"):
+        np.testing.assert_allclose(
+            a.grid.at_node[field], b.grid.at_node[field], rtol=0, atol=1e-9
+        )
