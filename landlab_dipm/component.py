@@ -428,6 +428,7 @@ class DepthIntegratedParticleMethod(Component):
         self._refresh_heights()
         self._scatter(grid.at_node["landslide__released_thickness"])
         self._dirty_rows = None  # every node, the first time
+        self._fetch_fields()
         self._record_grid()
 
     # ------------------------------------------------------------------
@@ -644,9 +645,13 @@ class DepthIntegratedParticleMethod(Component):
             dirty_rows=dirty_rows,
         )  # fmt: skip
 
+    def _fetch_fields(self):
+        """The output fields, looked up once per ``run_one_step`` (not per step)."""
+        self._fields = {name: self._grid.at_node[name] for name in self._OUT}
+
     def _record_grid(self):
         p = self._p
-        at = self._grid.at_node
+        at = self._fields
         depth = at["landslide__flow_depth"]
         # Only the node rows the columns cover are cleared and visited by the
         # scatter and the maxima: the depths are zero elsewhere (the fields
@@ -968,6 +973,7 @@ class DepthIntegratedParticleMethod(Component):
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be finite and > 0, got {dt!r}")
         remaining = dt
+        self._fetch_fields()
         previous = numba.get_num_threads()
         numba.set_num_threads(self._thread_count())
         try:

@@ -1,0 +1,42 @@
+"""The time-step limits are safe: halving dt changes the result less and less.
+
+The step is the smallest of the advection limit (``courant * d0`` per step,
+waves included), the pair-spring limit (``courant / omega``) and the cap
+``dt_max``. Runs of the same failure with ``courant`` 0.5, 0.25 (the
+default) and 0.125, and with the cap lowered, must converge: the deposit's
+centre and reach move less from 0.25 to 0.125 than from 0.5 to 0.25, and
+the default is within a small fraction of d0 of the finer run.
+"""
+
+import numpy as np
+
+from landlab_dipm import DepthIntegratedParticleMethod
+
+
+def _deposit(make_plane, make_patch, **kw):
+    grid = make_plane(shape=(30, 60), dx=10.0, slope_deg=25.0, flat_from=250.0)
+    patch = make_patch(120.0, 150.0, 30.0, 5.0, 2.0, round_patch=True)
+    dipm = DepthIntegratedParticleMethod(grid, particles=patch, **kw)
+    dipm.run_until_rest(max_time=200.0)
+    p = dipm.particles
+    w = p.volume[p.active]
+    cx = float(np.average(p.x[p.active], weights=w))
+    reach = float(p.x[p.active].max())
+    return np.array([cx, reach]), dipm.n_steps
+
+
+def test_results_converge_as_the_courant_step_halves(make_plane, make_patch):
+    coarse, n1 = _deposit(make_plane, make_patch, courant=0.5)
+    default, n2 = _deposit(make_plane, make_patch, courant=0.25)
+    fine, n3 = _deposit(make_plane, make_patch, courant=0.125)
+    assert n1 < n2 < n3
+    d_coarse = np.abs(coarse - default)
+    d_fine = np.abs(default - fine)
+    assert np.all(d_fine <= d_coarse + 1e-9), (d_coarse, d_fine)
+    assert np.all(d_fine < 0.25 * 5.0), d_fine  # within a quarter of d0
+
+
+def test_the_cap_is_not_what_sets_the_result(make_plane, make_patch):
+    default, _ = _deposit(make_plane, make_patch)
+    capped, _ = _deposit(make_plane, make_patch, dt_max=0.02)
+    assert np.all(np.abs(default - capped) < 0.25 * 5.0)
