@@ -18,24 +18,34 @@ Friction is implicit (:mod:`.bed_friction`) and sets no limit.
 
 import math
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 
 __all__ = ["max_acceleration", "max_speed_and_height", "stable_time_step"]
+
+#: Particles per chunk of the parallel maxima (a fixed split, so the result
+#: does not depend on the thread count; maxima are exact in any order).
+_CHUNK = 16384
 
 #: Neighbour count within ``d_lim = 2 d0`` of a lattice compressed to
 #: ``d = 0.8 d0``, a safe upper bound for the stiffness limit.
 N_NEIGHBOURS_MAX = 24
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _max_accel(ax, ay, active):
-    amax = 0.0
-    for i in range(ax.shape[0]):
-        if active[i]:
-            s = ax[i] * ax[i] + ay[i] * ay[i]
-            if s > amax:
-                amax = s
-    return math.sqrt(amax)
+    n = ax.shape[0]
+    nchunks = (n + _CHUNK - 1) // _CHUNK
+    part = np.zeros(max(nchunks, 1))
+    for b in prange(nchunks):
+        amax = 0.0
+        for i in range(b * _CHUNK, min(n, (b + 1) * _CHUNK)):
+            if active[i]:
+                s = ax[i] * ax[i] + ay[i] * ay[i]
+                if s > amax:
+                    amax = s
+        part[b] = amax
+    return math.sqrt(part.max())
 
 
 def max_acceleration(ax, ay, active):
@@ -50,18 +60,24 @@ def max_acceleration(ax, ay, active):
     return _max_accel(ax, ay, active)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _max_speed_and_height(vx, vy, h, active):
-    vmax = 0.0
-    hmax = 0.0
-    for i in range(vx.shape[0]):
-        if active[i]:
-            s = vx[i] * vx[i] + vy[i] * vy[i]
-            if s > vmax:
-                vmax = s
-            if h[i] > hmax:
-                hmax = h[i]
-    return math.sqrt(vmax), hmax
+    n = vx.shape[0]
+    nchunks = (n + _CHUNK - 1) // _CHUNK
+    part = np.zeros((max(nchunks, 1), 2))
+    for b in prange(nchunks):
+        vmax = 0.0
+        hmax = 0.0
+        for i in range(b * _CHUNK, min(n, (b + 1) * _CHUNK)):
+            if active[i]:
+                s = vx[i] * vx[i] + vy[i] * vy[i]
+                if s > vmax:
+                    vmax = s
+                if h[i] > hmax:
+                    hmax = h[i]
+        part[b, 0] = vmax
+        part[b, 1] = hmax
+    return math.sqrt(part[:, 0].max()), part[:, 1].max()
 
 
 def max_speed_and_height(vx, vy, h, active):
