@@ -518,6 +518,7 @@ class DepthIntegratedParticleMethod(Component):
         self._f_spare = np.zeros(n)
         self._frozen = np.zeros(n, dtype=np.bool_)
         self._moving = np.zeros(n, dtype=np.bool_)
+        self._rested = np.zeros(n, dtype=np.bool_)  # at rest after the last step
         self._n_frozen = 0
         self._can_freeze = False  # until an advance has set the velocities
         self._x_ref = np.zeros(n)
@@ -571,6 +572,8 @@ class DepthIntegratedParticleMethod(Component):
         self._ax, self._f_spare = self._f_spare, self._ax
         gather(self._ay, self._order, out=self._f_spare)
         self._ay, self._f_spare = self._f_spare, self._ay
+        gather(self._rested, self._order, out=self._moving)
+        self._rested, self._moving = self._moving, self._rested
         return self._cell_sorted, self._cell_start, None, ncx, ncy, kx, ky
 
     def _list_radius(self):
@@ -608,8 +611,9 @@ class DepthIntegratedParticleMethod(Component):
         p = self._p
         if self._can_freeze and self._skip_resting:
             _, self._n_frozen = resting_columns(
-                p.vx, p.vy, p.active, pairs=self._pairs, out=self._frozen
-            )
+                p.vx, p.vy, p.active, pairs=self._pairs, rested=self._rested,
+                out=self._frozen,
+            )  # fmt: skip
         elif self._n_frozen:
             self._frozen[:] = False
             self._n_frozen = 0

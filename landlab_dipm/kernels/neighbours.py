@@ -245,43 +245,54 @@ def relative_displacement(x, y, x_ref, y_ref, active, *, bounds=None):
 
 
 @njit(cache=True, parallel=True)
-def _rest_forward(vx, vy, active, start, nbr, bounds, frozen):
+def _still(vx, vy, active, rested, still):
+    # still: at rest at the end of the last two steps (so it did not move in
+    # the last one: the move of a step that stops a column is dt u / 2);
+    # rested becomes "at rest now", for the next call.
+    for i in prange(vx.shape[0]):
+        z = vx[i] == 0.0 and vy[i] == 0.0
+        still[i] = active[i] and z and rested[i]
+        rested[i] = z
+
+
+@njit(cache=True, parallel=True)
+def _rest_forward(still, start, nbr, bounds, frozen):
     for b in prange(bounds.shape[0] - 1):
         for i in range(bounds[b], bounds[b + 1]):
-            f = active[i] and vx[i] == 0.0 and vy[i] == 0.0
+            f = still[i]
             if f:
                 for k in range(start[i], start[i + 1]):
-                    j = nbr[k]
-                    if vx[j] != 0.0 or vy[j] != 0.0:
+                    if not still[nbr[k]]:
                         f = False
                         break
             frozen[i] = f
 
 
 @njit(cache=True)
-def _wake_backward(vx, vy, active, start, nbr, frozen):
-    # a moving column wakes the partners listed under it (serial: each
+def _wake_backward(still, active, start, nbr, frozen):
+    # a column that moved wakes the partners listed under it (serial: each
     # write is a plain store, none races)
     count = 0
-    for i in range(vx.shape[0]):
-        if active[i] and (vx[i] != 0.0 or vy[i] != 0.0):
+    for i in range(still.shape[0]):
+        if active[i] and not still[i]:
             for k in range(start[i], start[i + 1]):
                 frozen[nbr[k]] = False
-    for i in range(vx.shape[0]):
+    for i in range(still.shape[0]):
         if frozen[i]:
             count += 1
     return count
 
 
-def resting_columns(vx, vy, active, *, pairs, out=None):
+def resting_columns(vx, vy, active, *, pairs, rested, out=None):
     """Columns at rest whose every listed neighbour is at rest too.
 
-    A column that ended the last step with velocity exactly zero did not
-    move in it (its move is ``dt`` times its new velocity); if no column
-    within the neighbour list's radius moved either, its pair forces and
-    height are those it had, and the step will leave it at rest again (the
-    yield stress held it against the same forces). Such a column can be
-    skipped in every pass until a moving column enters its list.
+    A column whose velocity was exactly zero at the end of the last two
+    steps did not move in the last one (the move of a step is zero only for
+    a column that starts it at rest and is held by the yield stress); if no
+    column within the neighbour list's radius moved either, its pair forces
+    and height are those it had, and the step will leave it at rest again
+    (the yield stress held it against the same forces). Such a column can
+    be skipped in every pass until a moving column enters its list.
 
     Parameters
     ----------
@@ -290,6 +301,10 @@ def resting_columns(vx, vy, active, *, pairs, out=None):
     active : ndarray of bool
     pairs : PairList
         The current neighbour list.
+    rested : ndarray of bool
+        In: which columns were at rest after the step before (False for
+        all the first time); out: which are at rest now. Keep it with the
+        particles (reorder it with them).
     out : ndarray of bool, optional
 
     Returns
@@ -307,13 +322,19 @@ def resting_columns(vx, vy, active, *, pairs, out=None):
     ...                         shape=(1, 3))
     >>> start, order = build_cell_list(cell_of, 3)
     >>> pl = build_pair_list(x, y, cells=(cell_of, start, order, 3, 1), radius=2.0)
-    >>> frozen, n = resting_columns(np.array([0.0, 0.5, 0.0]), np.zeros(3), on,
-    ...                             pairs=pl)
+    >>> rested = np.zeros(3, bool)
+    >>> vx = np.array([0.0, 0.5, 0.0])
+    >>> resting_columns(vx, 0 * vx, on, pairs=pl, rested=rested)[1]  # once
+    0
+    >>> frozen, n = resting_columns(vx, 0 * vx, on, pairs=pl, rested=rested)
     >>> frozen.tolist(), n
     ([False, False, True], 1)
     """
+    n = vx.shape[0]
     if out is None:
-        out = np.zeros(vx.shape[0], dtype=np.bool_)
-    _rest_forward(vx, vy, active, pairs.start, pairs.nbr, pairs.bounds, out)
-    n = _wake_backward(vx, vy, active, pairs.start, pairs.nbr, out)
-    return out, int(n)
+        out = np.zeros(n, dtype=np.bool_)
+    still = np.empty(n, dtype=np.bool_)
+    _still(vx, vy, active, rested, still)
+    _rest_forward(still, pairs.start, pairs.nbr, pairs.bounds, out)
+    count = _wake_backward(still, active, pairs.start, pairs.nbr, out)
+    return out, int(count)
