@@ -4,7 +4,10 @@ Each module holds one step of the method with a documented public wrapper
 (keyword-only ``where=``/``out=``) around a compiled function:
 
 - :mod:`.cell_list`: counting-sort cell list for the neighbour search;
-- :mod:`.interaction`: pair repulsion (eq. 3) and column height;
+- :mod:`.neighbours`: the half neighbour list (Verlet list with a skin),
+  its rebuild test and the columns at rest;
+- :mod:`.interaction`: pair repulsion (eq. 3) and column height, each pair
+  once;
 - :mod:`.gravity`: bed-parallel gravity from the DEM gradient;
 - :mod:`.bed_friction`: bed shear (eq. 4), implicit;
 - :mod:`.motion`: the explicit step chaining gravity, interaction, friction;
