@@ -167,6 +167,8 @@ def main(argv=None):
                 "grid_fields": dipm._record_grid,
                 "whole_step": lambda d=dipm: d._substep(1.0),
                 "frozen_step": frozen_step,
+                "frozen_sort_and_interaction": frozen.sort_and_interaction,
+                "frozen_motion": lambda f=frozen, t=dt: f.motion(t),
             }
             n_now = int(dipm.particles.active.sum())
             breakdown = {
@@ -280,13 +282,22 @@ def targets(results, breakdown=None):
         t = _target("kernel >= 2x the frozen step, 1 thread at 1e5", ratio, 2.0, **n1)
         if not t["met"] and breakdown:
             ns = {k: round(v, 1) for k, v in breakdown.items()}
+            t["interaction_ratio"] = (
+                ns["frozen_sort_and_interaction"] / ns["interaction_and_list_upkeep"]
+            )
+            t["motion_ratio"] = ns["frozen_motion"] / ns["motion"]
             t["why"] = (
-                f"ns per particle-step: frozen step {ns['frozen_step']}, "
-                f"interaction {ns['interaction_and_list_upkeep']} (a list "
-                f"rebuild, {ns['list_rebuild_with_cell_sort']}, is paid once per "
-                f"{1 / max(one['rebuilds_per_component_step'], 1e-9):.0f} steps), "
-                f"motion {ns['motion']} (unchanged: the bilinear gradient reads "
-                f"and the friction's h**(4/3)), grid fields {ns['grid_fields']}"
+                f"ns per particle-step: frozen step {ns['frozen_step']} "
+                f"(sort + interaction {ns['frozen_sort_and_interaction']}, motion "
+                f"{ns['frozen_motion']}); now interaction "
+                f"{ns['interaction_and_list_upkeep']} "
+                f"({t['interaction_ratio']:.2f}x faster), motion {ns['motion']} "
+                f"({t['motion_ratio']:.2f}x: the motion of 6f7f9f8 samples the bed "
+                f"twice more, at the move's midpoint); "
+                f"a list rebuild, {ns['list_rebuild_with_cell_sort']}, is paid "
+                f"once per "
+                f"{1 / max(one['rebuilds_per_component_step'], 1e-9):.0f} steps; "
+                f"grid fields {ns['grid_fields']}"
             )
         out.append(t)
         if "reference_particle_steps_per_s" in one:

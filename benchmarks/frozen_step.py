@@ -334,6 +334,11 @@ class FrozenStep:
 
     def step(self, dt):
         """One frozen kernel step of ``dt`` seconds."""
+        self.sort_and_interaction()
+        self.motion(dt)
+
+    def sort_and_interaction(self):
+        """The first half of :meth:`step`: cell sort, reorder, pair loop."""
         ncx, ncy, kx, ky = self._sort()
         a = self.arrays
         _pair_interaction_sorted(
@@ -341,6 +346,10 @@ class FrozenStep:
             self.cell_start, ncx, ncy, kx, ky, self.d_lim, self.force_coef,
             self.height_coef, self.ax, self.ay, a["h"],
         )  # fmt: skip
+
+    def motion(self, dt):
+        """The second half of :meth:`step`: the motion as it was at e1be39d."""
+        a = self.arrays
         x0, y0, dx, nrows, ncols = self.geom
         _advance(
             a["x"], a["y"], a["vx"], a["vy"], self.ax, self.ay, a["h"],
