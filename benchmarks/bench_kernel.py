@@ -157,6 +157,7 @@ def main(argv=None):
         def frozen_step(frozen=frozen, dt=dt):
             frozen.step(dt)
 
+        frozen_step()  # compile (or load from the cache) before any timing
         if n == near_1e5 and 1 in threads:
             numba.set_num_threads(1)
             kernel_step()
