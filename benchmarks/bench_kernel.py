@@ -95,6 +95,7 @@ def bytes_per_column(dipm):
     arrays = list(p.arrays.values()) + list(p.__dict__.get("_spare", {}).values())
     arrays += [dipm._ax, dipm._ay, dipm._cell_of, dipm._cell_sorted, dipm._order]
     arrays += [dipm._status, dipm._x_ref, dipm._y_ref, *dipm._halo]
+    arrays += [dipm._f_spare, dipm._frozen, dipm._moving, dipm._rested]
     if dipm._pairs is not None:
         arrays += [dipm._pairs.start, dipm._pairs.nbr]
     return sum(a.nbytes for a in arrays) / p.size
