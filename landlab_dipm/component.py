@@ -566,6 +566,7 @@ class DepthIntegratedParticleMethod(Component):
         )
         build_cell_list(self._cell_of, ncells, out=(self._cell_start, self._order))
         p.reorder(self._order)
+        self._pairs = None  # its indices are those of before the reorder
         gather(self._cell_of, self._order, out=self._cell_sorted)
         # the accelerations follow their columns (resting ones keep theirs)
         gather(self._ax, self._order, out=self._f_spare)
@@ -591,10 +592,11 @@ class DepthIntegratedParticleMethod(Component):
 
     def _rebuild_pairs(self):
         """Sort into cells (reordering the state), then list the pairs."""
+        old = self._pairs  # its arrays are reused
         cells = self._sort_into_cells()  # reorders the arrays: fetch them after
         p = self._p
         self._pairs = build_pair_list(
-            p.x, p.y, cells=cells, radius=self._list_radius(), out=self._pairs
+            p.x, p.y, cells=cells, radius=self._list_radius(), out=old
         )
         self._x_ref[:] = p.x
         self._y_ref[:] = p.y
