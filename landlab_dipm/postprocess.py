@@ -2,9 +2,10 @@
 
 import geopandas as gpd
 import numpy as np
-from rasterio import features
 from scipy import ndimage
-from shapely.geometry import LineString, shape
+from shapely.geometry import LineString
+
+from .io.polygonize import mask_to_polygons
 
 __all__ = [
     "MAX_GUESSED_CLASSES",
@@ -31,15 +32,14 @@ def mask_polygons(mask, geo, *, attributes=None):
     Returns
     -------
     geopandas.GeoDataFrame
-        One row per 4-connected patch, with ``area_m2``, in the DEM's CRS.
+        One row per 4-connected patch
+        (:func:`~landlab_dipm.io.polygonize.mask_to_polygons`), with
+        ``area_m2`` (of the outline), in the DEM's CRS.
     """
-    band = geo.to_band(np.asarray(mask).astype(np.uint8))
-    geoms = [
-        shape(g)
-        for g, v in features.shapes(band, mask=band == 1, transform=geo.transform)
-        if v == 1
-    ]
-    gdf = gpd.GeoDataFrame({"geometry": geoms}, geometry="geometry", crs=geo.crs)
+    patches = mask_to_polygons(np.asarray(mask).astype(np.uint8) == 1, geo)
+    gdf = gpd.GeoDataFrame(
+        {"geometry": patches.geometry.values}, geometry="geometry", crs=geo.crs
+    )
     gdf["area_m2"] = gdf.geometry.area
     for key, value in (attributes or {}).items():
         gdf[key] = value

@@ -5,9 +5,11 @@ names the file and the problem.
 """
 
 from .area import Area, default_samples_dir, load_area
+from .area_writer import write_area
 from .config import AreaConfig, CovariateSpec, load_config, resolve_area
 from .errors import AreaError
 from .fggml import fggml_to_geotiff, parse_fggml, read_fggml
+from .polygonize import mask_to_polygons
 from .raster import RasterGeo, read_dem, read_raster_on, utm_crs_for
 from .vectors import nodes_under, rasterize_polygons, read_polygons
 from .writers import (
@@ -30,6 +32,7 @@ __all__ = [
     "fggml_to_geotiff",
     "load_area",
     "load_config",
+    "mask_to_polygons",
     "nodes_under",
     "parse_fggml",
     "rasterize_polygons",
@@ -39,6 +42,7 @@ __all__ = [
     "read_raster_on",
     "resolve_area",
     "utm_crs_for",
+    "write_area",
     "write_geopackage",
     "write_geotiff",
     "write_qml",
