@@ -25,6 +25,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from landlab_dipm.gradient import axis_gradient
 from landlab_dipm.map_furniture import add_map_furniture
 from landlab_dipm.scoring import ERROR_CLASSES
 
@@ -115,21 +116,6 @@ def _save(fig, path, dpi=150):
     return fig
 
 
-def _nan_gradient(z, dx, axis):
-    """Central differences, one-sided next to NaN or the border, 0 if isolated."""
-    pad = [(0, 0), (0, 0)]
-    pad[axis] = (1, 1)
-    zp = np.pad(z, pad, constant_values=np.nan)
-    n = z.shape[axis]
-    lo, mid, hi = (zp.take(np.arange(i, i + n), axis=axis) for i in range(3))
-    central = (hi - lo) / (2.0 * dx)
-    forward = (hi - mid) / dx
-    backward = (mid - lo) / dx
-    one_sided = np.where(np.isfinite(forward), forward, backward)
-    grad = np.where(np.isfinite(central), central, one_sided)
-    return np.where(np.isfinite(grad), grad, 0.0)
-
-
 def hillshade(z_node, shape, dx, azimuth=315.0, altitude=45.0):
     """Hillshade (illumination 0..1) of a node elevation array.
 
@@ -138,6 +124,11 @@ def hillshade(z_node, shape, dx, azimuth=315.0, altitude=45.0):
     ``azimuth`` (degrees clockwise from north) and ``altitude`` (degrees above
     the horizon). No contrast stretch, so a flat surface gets
     ``sin(altitude)`` and planes stay constant.
+
+    Not :meth:`matplotlib.colors.LightSource.hillshade`: that one stretches
+    the intensity of any image but a plane to its own range (darkest cell 0,
+    brightest 1, so a flat floor's shade depends on the hills around it),
+    computes in float32 and has no rule for no data; the maps would change.
 
     Parameters
     ----------
@@ -165,8 +156,8 @@ def hillshade(z_node, shape, dx, azimuth=315.0, altitude=45.0):
     z = _node_image(np.asarray(z_node, dtype=float), shape, "z_node").copy()
     missing = ~np.isfinite(z)
     z[missing] = np.nan
-    dz_dy = _nan_gradient(z, dx, axis=0)
-    dz_dx = _nan_gradient(z, dx, axis=1)
+    dz_dy = axis_gradient(z, dx, axis=0)
+    dz_dx = axis_gradient(z, dx, axis=1)
     az, alt = math.radians(azimuth), math.radians(altitude)
     sx, sy, sz = (
         math.sin(az) * math.cos(alt),
