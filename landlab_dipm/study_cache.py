@@ -23,6 +23,7 @@ import math
 from pathlib import Path
 
 from .io import atomic_path, load_config
+from .manifest import sha256_file as file_sha256
 
 __all__ = [
     "CACHE_FORMAT",
@@ -48,32 +49,13 @@ NOT_RUN_CODE = (
     "plotting.py",
     "postprocess.py",
     "verification.py",
-    "synthetic.py",
+    "synthetic/",
     "manifest.py",
     "diagnostics/",
 )
 
 _SHAPEFILE_PARTS = (".shx", ".dbf", ".prj", ".cpg", ".qix", ".sbn", ".sbx")
 _SIDECAR_SUFFIXES = (".aux.xml", ".ovr", ".msk")
-
-
-def file_sha256(path, chunk_size=1 << 20):
-    """SHA-256 (hex) of a file's bytes.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     p = pathlib.Path(tmp) / "a.txt"
-    ...     _ = p.write_bytes(b"abc")
-    ...     file_sha256(p)[:16]
-    'ba7816bf8f01cfea'
-    """
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        while block := fh.read(chunk_size):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def code_digest(package_dir=None):
