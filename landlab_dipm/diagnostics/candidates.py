@@ -1,33 +1,14 @@
-r"""Candidate effects, calibrated and scored with cross-validation over failures.
+"""Candidate effects: every effect that describes itself, on every covariate it takes.
 
-**A family** is a model with its evaluated parameter sets: the baseline (the
-``(n, i_cr)`` points of the calibration) or one candidate, a built-in effect
-bound to one covariate (``water_uptake`` on ``landcover`` class 4, ...)
-together with its strength and the local ``(n, i_cr)`` it was run at. A
-candidate family also holds every baseline run (the effect switched off), so
-a candidate can only choose to add something.
-
-**Cross-validation over failures.** One run simulates every failure, so one
-parameter set gives the scores of every failure at once: every simulated or
-observed cell is given to the failure nearest to it through the zone
-(:func:`~.runs.zone_partition`), so the failures' TP, FP and FN add up to the
-area's. The failures are split into ``k`` folds; on each
-fold, a family is *fitted* by choosing, among its evaluated parameter sets,
-the one with the best pooled accuracy ``sum TP / sum (TP + FP + FN)`` over the
-training failures, and *scored* by the pooled accuracy of that set on the
-held-out failures. The baseline is fitted the same way on the same folds. The
-fold gain is the candidate's held-out accuracy minus the baseline's on that
-fold, in points; the split is repeated ``repeats`` times with fresh random folds (no
-new run is needed), and
-
-- ``cv_gain`` is the mean over repetitions of the cross-validated accuracy
-  gain (every held-out failure scored with the set fitted without its fold,
-  TP, FP and FN pooled over all failures);
-- ``positive_folds`` the share of folds with a gain > 0;
-- ``p_value`` a one-sided paired t-test of the fold gains of each repetition
-  (their median over repetitions);
-- ``significant``: ``cv_gain > min_gain`` (2 points), ``positive_folds >=
-  0.8`` and ``p_value < 0.05`` (:data:`SIGNIFICANCE`).
+A candidate is an effect bound to one covariate with fixed settings, its
+strength left to fit (:class:`Candidate`). The effects say how they are
+proposed (``landlab_dipm.effects``: ``strength``, ``levels``, ``lengthens``,
+``covariate_kinds``, ``screen``, :meth:`~landlab_dipm.effects.Effect.candidate_forms`);
+this module reads what the calibrated baseline's errors say of each
+covariate (:class:`CovariateEvidence`) and asks every effect class of
+:func:`~landlab_dipm.effects.candidate_classes` (the built-ins first, then a
+user's, in the order they were defined). The families and their
+cross-validation over failures are in :mod:`.crossval`.
 
 The class a candidate acts on (roughness, wet class) and the first threshold
 of a continuous wet covariate are read from the baseline's errors on all
@@ -40,19 +21,22 @@ moves the threshold by zone-quantile steps (:func:`wet_cuts`) like the
 strength, and the folds fit it with the other parameters.
 """
 
-import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+
+from ..effects.base import Effect, candidate_classes
+from .crossval import SIGNIFICANCE, Family, cross_validate, failure_units, make_folds
 
 __all__ = [
     "SIGNIFICANCE",
     "LENGTH_UNITS",
     "N_VALUES",
     "ICR_VALUES",
-    "STRENGTHS",
+    "SCREEN",
+    "SCREEN_OFFSETS",
     "Candidate",
+    "CovariateEvidence",
     "Family",
     "failure_units",
     "make_folds",
@@ -62,22 +46,14 @@ __all__ = [
     "wet_threshold",
 ]
 
-#: When a candidate counts (see the module docstring).
-SIGNIFICANCE = {"min_gain": 2.0, "positive_folds": 0.8, "p": 0.05}
-
 #: The (n, i_cr) grid every calibration searches (index steps are the local moves).
 N_VALUES = (0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.12, 0.15, 0.2, 0.25, 0.3)
 ICR_VALUES = (2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0)
 
-#: Strength levels of each built-in effect (the parameter a candidate fits).
-STRENGTHS = {
-    "landcover_roughness": ("factor", (1.5, 2.0, 3.0, 4.5, 7.0)),
-    "landcover_smoothness": ("factor", (0.67, 0.5, 0.33, 0.22, 0.15)),
-    "water_uptake": ("reduction", (0.2, 0.35, 0.5, 0.65, 0.8)),
-    "bed_entrainment": ("E", (0.003, 0.006, 0.012, 0.025, 0.05)),
-}
-#: Strength index of the screen (the middle of five levels).
-SCREEN = 2
+#: Strength index of the screen of an effect that does not say otherwise
+#: (:attr:`Effect.screen <landlab_dipm.effects.Effect.screen>`: the middle of
+#: five levels).
+SCREEN = Effect.screen
 #: Grid steps (n, i_cr) of the screen's points from the baseline's best, in
 #: the direction of shorter runout for an effect that lengthens it (longer
 #: for one that shortens it): a calibrated baseline has already bent its
@@ -86,8 +62,6 @@ SCREEN = 2
 #: calibrates to a low n, 0.04 where the truth has 0.1). Steps of 1, 2 and 4
 #: in i_cr, 2 and 4 in n. When time is short the first ones are left out.
 SCREEN_OFFSETS = ((0, 1), (2, 0), (0, 2), (4, 0), (0, 4))
-#: Uptake rate (1/s) of the water_uptake candidates: fast, so that "wet" acts at once.
-WATER_RATE = 0.2
 #: Zone quantiles tried as the wet threshold of a water_uptake candidate on
 #: a continuous covariate (see :func:`wet_threshold`); the strength of the
 #: candidate is then its ``reduction``.
@@ -98,10 +72,13 @@ WET_QUANTILE = 0.6
 
 @dataclass
 class Candidate:
-    """A built-in effect bound to a covariate, with fixed settings.
+    """An effect bound to a covariate, with fixed settings.
 
     ``fixed`` holds the effect parameters other than the strength; the spec
-    of strength level ``i`` is :meth:`spec`.
+    of strength level ``i`` is :meth:`spec`. ``effect`` is the effect's
+    name; its class (``effect_class``) is the built-in of that name unless
+    given. The strength's name, levels, screen and direction default to the
+    class's (:class:`~landlab_dipm.effects.Effect`).
     """
 
     effect: str
@@ -115,18 +92,41 @@ class Candidate:
     #: errors, where the screen runs.
     variants: tuple = ({},)
     variant: int = 0
+    strength: str = ""
+    #: +1 if the effect lengthens the runout (so i_cr must rise to
+    #: compensate), -1 if it shortens it; 0: the class's.
+    lengthens: int = 0
+    effect_class: type = None
+    #: Strength index of the screen; None: the class's.
+    screen: int = None
 
     def __post_init__(self):
-        if not self.levels:
-            self.levels = STRENGTHS[self.effect][1]
+        if self.effect_class is None:
+            from ..effects.registry import BUILTIN_EFFECTS
 
-    @property
-    def lengthens(self):
-        """+1 if the effect lengthens the runout (so i_cr must rise to
-        compensate), -1 if it shortens it."""
-        if self.effect == "landcover_roughness":
-            return -1 if self.levels[0] >= 1.0 else 1
-        return 1
+            self.effect_class = BUILTIN_EFFECTS[self.effect]
+        cls = self.effect_class
+        self.levels = tuple(self.levels or cls.levels)
+        self.strength = self.strength or cls.strength
+        self.lengthens = self.lengthens or cls.lengthens
+        self.screen = cls.screen if self.screen is None else self.screen
+
+    @classmethod
+    def of(cls, effect_class, covariate, form):
+        """The candidate of one of ``effect_class.candidate_forms``."""
+        form = dict(form)
+        variants = tuple(form.pop("variants", ({},)))
+        return cls(
+            effect_class.name,
+            covariate,
+            dict(form.pop("fixed")),
+            why=form.pop("why", ""),
+            levels=tuple(form.pop("levels", ())),
+            variants=variants,
+            variant=int(form.pop("variant", 0)),
+            lengthens=int(form.pop("lengthens", 0)),
+            effect_class=effect_class,
+        )
 
     @property
     def label(self):
@@ -145,11 +145,10 @@ class Candidate:
             extra = f" >= {settings['threshold']:g}"
         return f"{self.effect} x {self.covariate}{extra}"
 
-    strength: str = ""
-
     @property
     def strength_name(self):
-        return self.strength or STRENGTHS[self.effect][0]
+        """The parameter the candidate fits."""
+        return self.strength
 
     def settings(self, level, variant=None):
         """Effect parameters at strength index ``level`` and variant index
@@ -163,210 +162,9 @@ class Candidate:
 
     def spec(self, level, variant=None):
         """Effect spec at strength index ``level`` (and ``variant``)."""
-        from ..effects.registry import BUILTIN_EFFECTS, effect_to_spec
+        from ..effects.registry import effect_to_spec
 
-        cls = BUILTIN_EFFECTS[self.effect]
-        return effect_to_spec(cls(**self.settings(level, variant)))
-
-
-@dataclass
-class Family:
-    """Evaluated parameter sets of one model, with their per-failure scores.
-
-    Attributes
-    ----------
-    name : str
-    points : list of dict
-        Per parameter set: ``manning_n``, ``critical_angle_deg``, ``effects``
-        (specs) and optionally ``strength``.
-    results : list of dict
-        The runs (:func:`~.runs.run_detailed` results), same order.
-    """
-
-    name: str
-    points: list = field(default_factory=list)
-    results: list = field(default_factory=list)
-
-    def add(self, point, result):
-        self.points.append(point)
-        self.results.append(result)
-
-    def matrices(self, failure_ids):
-        """``(TP, FP, FN)``, each ``runs x failures`` in ``failure_ids`` order.
-
-        From each result's ``partition`` (every zone cell counted once, for
-        its nearest failure, :func:`~.runs.add_partition`) when present, else
-        from its ``per_failure`` scores.
-        """
-        index = {k: j for j, k in enumerate(failure_ids)}
-        shape = (len(self.results), len(failure_ids))
-        out = [np.zeros(shape), np.zeros(shape), np.zeros(shape)]
-        for i, res in enumerate(self.results):
-            for row in res.get("partition", res["per_failure"]):
-                j = index.get(row["failure_id"])
-                if j is None:
-                    continue
-                out[0][i, j] = row["tp"]
-                out[1][i, j] = row["fp"]
-                out[2][i, j] = row["fn"]
-        return tuple(out)
-
-    def best(self):
-        """Index of the best run by whole-area accuracy (first of ties)."""
-        acc = [
-            r["accuracy_index"] if r["accuracy_index"] is not None else -1
-            for r in self.results
-        ]
-        return int(np.argmax(acc))
-
-
-def failure_units(per_failure):
-    """Failures whose observed zones touch, grouped: a list of id lists."""
-    ids = [row["failure_id"] for row in per_failure]
-    parent = {k: k for k in ids}
-
-    def find(k):
-        while parent[k] != k:
-            parent[k] = parent[parent[k]]
-            k = parent[k]
-        return k
-
-    for row in per_failure:
-        for other in row["shares_zone_with"]:
-            if other in parent:
-                parent[find(row["failure_id"])] = find(other)
-    groups = {}
-    for k in ids:
-        groups.setdefault(find(k), []).append(k)
-    return sorted(groups.values())
-
-
-def make_folds(units, k, *, repeats=20, seed=0):
-    """Random ``k``-fold splits of ``units``, ``repeats`` times.
-
-    Returns
-    -------
-    list of list of list of int
-        ``folds[r][f]``: the failure ids held out in fold ``f`` of repetition
-        ``r``. ``k`` is cut to the number of units.
-
-    Examples
-    --------
-    >>> f = make_folds([[1], [2], [3, 4], [5]], 2, repeats=1)
-    >>> sorted(sum(f[0], []))
-    [1, 2, 3, 4, 5]
-    """
-    k = min(int(k), len(units))
-    if k < 2:
-        raise ValueError(
-            f"cross-validation over failures needs at least 2 independent "
-            f"failures (units), got {len(units)}"
-        )
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(int(repeats)):
-        order = rng.permutation(len(units))
-        folds = [[] for _ in range(k)]
-        for i, u in enumerate(order):
-            folds[i % k].extend(units[u])
-        out.append([sorted(f) for f in folds])
-    return out
-
-
-def _pooled(tp, fp, fn, cols):
-    t = tp[:, cols].sum(axis=1)
-    d = t + fp[:, cols].sum(axis=1) + fn[:, cols].sum(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(d > 0, 100.0 * t / d, np.nan)
-
-
-def _fit(mats, train):
-    """Index of the run with the best pooled training accuracy (first of ties)."""
-    acc = _pooled(*mats, train)
-    return int(np.argmax(np.where(np.isnan(acc), -1.0, acc)))
-
-
-def _counts(mats, i, cols):
-    return np.array([m[i, cols].sum() for m in mats])
-
-
-def _acc_of(counts):
-    tp, fp, fn = counts
-    d = tp + fp + fn
-    return 100.0 * tp / d if d > 0 else math.nan
-
-
-def cross_validate(candidate, baseline, failure_ids, folds):
-    """Cross-validated gain of ``candidate`` over ``baseline`` (two Families).
-
-    In each repetition every held-out failure is scored with the parameter
-    set fitted on the other folds; the repetition's cross-validated accuracy
-    pools TP, FP and FN over all held-out failures, and its gain is the
-    candidate's minus the baseline's. Fold gains compare the two on each fold
-    alone.
-
-    Returns
-    -------
-    dict
-        ``cv_gain`` (mean over repetitions, points), ``cv_accuracy`` and
-        ``cv_accuracy_baseline``, ``positive_folds`` (share of folds with a
-        gain), ``p_value`` (median over repetitions of a one-sided paired
-        t-test of the fold gains), ``folds``, ``repeats``, ``fold_gains`` (of
-        the first repetition), ``significant``.
-    """
-    index = {k: j for j, k in enumerate(failure_ids)}
-    m_c = candidate.matrices(failure_ids)
-    m_b = baseline.matrices(failure_ids)
-    rep_gains, acc_c, acc_b, fold_gains, pvals = [], [], [], [], []
-    first = None
-    for rep in folds:
-        tot_c = np.zeros(3)
-        tot_b = np.zeros(3)
-        gains = []
-        for held in rep:
-            test = [index[k] for k in held]
-            hold = set(held)
-            train = [index[k] for k in failure_ids if k not in hold]
-            c = _counts(m_c, _fit(m_c, train), test)
-            b = _counts(m_b, _fit(m_b, train), test)
-            tot_c += c
-            tot_b += b
-            g = _acc_of(c) - _acc_of(b)
-            if np.isfinite(g):
-                gains.append(g)
-        a_c, a_b = _acc_of(tot_c), _acc_of(tot_b)
-        acc_c.append(a_c)
-        acc_b.append(a_b)
-        rep_gains.append(a_c - a_b)
-        fold_gains.extend(gains)
-        if first is None:
-            first = gains
-        g = np.asarray(gains)
-        if g.size >= 2 and np.std(g) > 1e-12:
-            pvals.append(float(stats.ttest_1samp(g, 0.0, alternative="greater").pvalue))
-        elif g.size:
-            pvals.append(0.0 if g.mean() > 1e-9 else 1.0)
-    fold_gains = np.asarray(fold_gains)
-    out = {
-        "cv_gain": float(np.nanmean(rep_gains)) if rep_gains else math.nan,
-        "cv_accuracy": float(np.nanmean(acc_c)) if acc_c else math.nan,
-        "cv_accuracy_baseline": float(np.nanmean(acc_b)) if acc_b else math.nan,
-        "positive_folds": float(np.mean(fold_gains > 1e-9)) if fold_gains.size else 0.0,
-        "p_value": float(np.median(pvals)) if pvals else math.nan,
-        "folds": len(folds[0]) if folds else 0,
-        "repeats": len(folds),
-        "fold_gains": [float(g) for g in (first or [])],
-    }
-    out["significant"] = bool(
-        np.isfinite(out["cv_gain"])
-        and out["cv_gain"] > SIGNIFICANCE["min_gain"]
-        and out["positive_folds"] >= SIGNIFICANCE["positive_folds"]
-        and out["p_value"] < SIGNIFICANCE["p"]
-    )
-    return out
-
-
-# ------------------------------------------------------------ candidates
+        return effect_to_spec(self.effect_class(**self.settings(level, variant)))
 
 
 def _class_shares(values, mask):
@@ -464,8 +262,102 @@ def _rho_by_class(signals, covariate):
 LENGTH_UNITS = frozenset({"m", "metre", "metres", "meter", "meters"})
 
 
+class CovariateEvidence:
+    """What the calibrated baseline's errors say of one covariate.
+
+    Handed to :meth:`~landlab_dipm.effects.Effect.candidate_forms`.
+
+    Attributes
+    ----------
+    name : str
+    kind : str
+        ``"categorical"`` or ``"continuous"``.
+    units : str or None
+        As ``area.toml`` declares them.
+    values : ndarray
+        At node.
+    """
+
+    def __init__(self, name, values, kind, emap, signals=(), units=None):
+        self.name = name
+        self.values = np.asarray(values, float)
+        self.kind = kind
+        self.units = units
+        self._emap = emap
+        self._signals = signals
+
+    def _shares(self):
+        emap, v = self._emap, self.values
+        return (
+            _class_shares(v, emap.zone),
+            {k: _class_shares(v, emap.mask(k)) for k in ("FP", "FN", "TP")},
+            _rho_by_class(self._signals, self.name),
+        )
+
+    def extreme_classes(self):
+        """``(rough, smooth)``: among the classes with at least 2 % of the zone,
+        those of the largest and of the smallest Spearman rho of a failure's
+        share of path over the class with its runout error (cell shares of FP
+        minus FN breaking ties); ``(None, None)`` without such a class."""
+        in_zone, err, rho = self._shares()
+        usable = [c for c, s in in_zone.items() if s >= 0.02 and c >= 0]
+        if not usable:
+            return None, None
+        fp, fn = err["FP"], err["FN"]
+        rough = max(
+            usable, key=lambda c: (rho.get(c, 0.0), fp.get(c, 0) - fn.get(c, 0), -c)
+        )
+        smooth = min(
+            usable, key=lambda c: (rho.get(c, 0.0), fp.get(c, 0) - fn.get(c, 0), c)
+        )
+        return rough, smooth
+
+    def wettest_class(self):
+        """The class of the smallest rho (cell shares of TP minus FN breaking
+        ties) among those in the zone; None without one."""
+        in_zone, err, rho = self._shares()
+        present = [c for c, s in in_zone.items() if c >= 0]
+        if not present:
+            return None
+        tp, fn = err["TP"], err["FN"]
+        return min(
+            present, key=lambda c: (rho.get(c, 0.0), tp.get(c, 0) - fn.get(c, 0), c)
+        )
+
+    def minimum(self):
+        """The covariate's smallest value (NaN ignored)."""
+        return float(np.nanmin(self.values))
+
+    def wet_thresholds(self):
+        """``(cut, cuts)``: the threshold read from the errors
+        (:func:`wet_threshold`) and the thresholds the search may take
+        (:func:`wet_cuts`, ``cut`` among them); None when ``cut`` is the zone's
+        smallest value."""
+        zone = self._emap.zone
+        v = self.values[zone]
+        v = v[np.isfinite(v)]
+        cut = wet_threshold(self.values, self._emap)
+        if not cut > np.min(v):
+            return None
+        cuts = [t for t in wet_cuts(self.values, zone) if t > np.min(v)]
+        if cut not in cuts:
+            cuts = sorted({*cuts, cut})
+        return cut, cuts
+
+    def is_length(self):
+        """Whether the covariate is a length (:data:`LENGTH_UNITS`) or
+        declares no units."""
+        return self.units is None or self.units.strip().lower() in LENGTH_UNITS
+
+    def has_contrast(self):
+        """A continuous covariate: at least 10 values in the zone, not all equal."""
+        v = self.values[self._emap.zone]
+        v = v[np.isfinite(v)]
+        return v.size >= 10 and np.ptp(v) > 0
+
+
 def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, units=None):
-    """Every built-in effect on every compatible covariate, settings from the data.
+    """Every effect that describes itself on every covariate it takes.
 
     Parameters
     ----------
@@ -483,17 +375,19 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
     Returns
     -------
     list of Candidate
+        Covariate by covariate; on each, the built-ins in the order of
+        :data:`~landlab_dipm.effects.BUILTIN_EFFECTS`, then the other classes
+        of :func:`~landlab_dipm.effects.candidate_classes`.
 
     Notes
     -----
-    Among the classes with at least 2 % of the zone, using the Spearman rho
-    of a failure's share of path over the class with its runout error (rho
-    > 0: the model runs too far on failures that cross more of it), cell
-    shares breaking ties:
+    A continuous covariate with fewer than 10 values in the zone, or all
+    equal, takes no candidate. The built-ins (their
+    :meth:`~landlab_dipm.effects.Effect.candidate_forms`):
 
     - ``landcover_roughness`` x categorical, twice: *rougher* (``factor`` >
       1) on the class of the largest rho, and *smoother* (``factor`` < 1) on
-      the class of the smallest;
+      the class of the smallest (:meth:`CovariateEvidence.extreme_classes`);
     - ``water_uptake`` x categorical: wet is the class of the smallest rho
       (strength: ``reduction``);
     - ``water_uptake`` x continuous: wet at or above :func:`wet_threshold`
@@ -503,89 +397,23 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
       (:data:`LENGTH_UNITS`) or declares no units: the covariate is the
       erodible depth (m), strength ``E``.
     """
+    from ..effects.registry import BUILTIN_EFFECTS
+
     units = units or {}
-    zone = emap.zone
+    builtin = list(BUILTIN_EFFECTS.values())
+    classes = builtin + [c for c in candidate_classes() if c not in builtin]
     out = []
     for name, values in covariates.items():
-        values = np.asarray(values, float)
-        kind = kinds.get(name, "continuous")
-        if kind == "categorical":
-            in_zone = _class_shares(values, zone)
-            fp = _class_shares(values, emap.mask("FP"))
-            fn = _class_shares(values, emap.mask("FN"))
-            tp = _class_shares(values, emap.mask("TP"))
-            usable = [c for c, s in in_zone.items() if s >= 0.02 and c >= 0]
-            rho = _rho_by_class(signals, name)
-            if usable:
-                rough = max(
-                    usable,
-                    key=lambda c: (rho.get(c, 0.0), fp.get(c, 0) - fn.get(c, 0), -c),
-                )
-                smooth = min(
-                    usable,
-                    key=lambda c: (rho.get(c, 0.0), fp.get(c, 0) - fn.get(c, 0), c),
-                )
-                out.append(
-                    Candidate(
-                        "landcover_roughness",
-                        name,
-                        {"covariate": name, "classes": (rough,)},
-                        why="paths over it go with running too far",
-                    )
-                )
-                out.append(
-                    Candidate(
-                        "landcover_roughness",
-                        name,
-                        {"covariate": name, "classes": (smooth,)},
-                        why="paths over it go with running too short",
-                        levels=STRENGTHS["landcover_smoothness"][1],
-                    )
-                )
-            present = [c for c, s in in_zone.items() if c >= 0]
-            if present:
-                wet = min(
-                    present,
-                    key=lambda c: (rho.get(c, 0.0), tp.get(c, 0) - fn.get(c, 0), c),
-                )
-                out.append(
-                    Candidate(
-                        "water_uptake",
-                        name,
-                        {"covariate": name, "wet_classes": (wet,), "rate": WATER_RATE},
-                        why="paths over it go with running too short",
-                    )
-                )
-        else:
-            v = values[zone]
-            v = v[np.isfinite(v)]
-            if v.size < 10 or np.ptp(v) == 0:
+        kind = "categorical" if kinds.get(name) == "categorical" else "continuous"
+        evidence = CovariateEvidence(
+            name, values, kind, emap, signals, units=units.get(name)
+        )
+        if kind != "categorical" and not evidence.has_contrast():
+            continue
+        for cls in classes:
+            if kind not in cls.covariate_kinds:
                 continue
-            cut = wet_threshold(values, emap)
-            if cut > np.min(v):
-                cuts = [t for t in wet_cuts(values, zone) if t > np.min(v)]
-                if cut not in cuts:
-                    cuts = sorted({*cuts, cut})
-                out.append(
-                    Candidate(
-                        "water_uptake",
-                        name,
-                        {"covariate": name, "rate": WATER_RATE},
-                        why=f"wet at or above a threshold (the baseline runs "
-                        f"too short above {cut:g}; fitted from there)",
-                        variants=tuple({"threshold": t} for t in cuts),
-                        variant=cuts.index(cut),
-                    )
-                )
-            unit = units.get(name)
-            is_depth = unit is None or unit.strip().lower() in LENGTH_UNITS
-            if is_depth and np.nanmin(values) >= 0:
-                out.append(
-                    Candidate(
-                        "bed_entrainment",
-                        name,
-                        {"covariate": name},
-                        why="the covariate as erodible depth (m)",
-                    )
-                )
+            out.extend(
+                Candidate.of(cls, name, form) for form in cls.candidate_forms(evidence)
+            )
     return out

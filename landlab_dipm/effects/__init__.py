@@ -5,10 +5,13 @@
 :class:`WaterUptake` (water content over wet ground lowers ``i_cr``) and
 :class:`BedEntrainment` (volume grows with speed over erodible soil). Effects
 are named on command lines and in reports as ``NAME[:param=value,...]``
-(:func:`make_effect`, :func:`effect_to_spec`).
+(:func:`make_effect`, :func:`effect_to_spec`). Every effect describes how a
+diagnosis proposes it (its ``strength``, ``levels``, ``lengthens``,
+``covariate_kinds``, ``screen`` and :meth:`Effect.candidate_forms`);
+:func:`candidate_classes` lists those that declare a strength.
 """
 
-from .base import Effect
+from .base import Effect, candidate_classes, forget_candidate
 from .bed_entrainment import BedEntrainment
 from .landcover_roughness import LandcoverRoughness
 from .registry import BUILTIN_EFFECTS, effect_to_spec, make_effect, parse_params
@@ -20,6 +23,8 @@ __all__ = [
     "WaterUptake",
     "BedEntrainment",
     "BUILTIN_EFFECTS",
+    "candidate_classes",
+    "forget_candidate",
     "make_effect",
     "effect_to_spec",
     "parse_params",

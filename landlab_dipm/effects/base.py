@@ -1,6 +1,37 @@
-"""The extension point for physics the baseline DIPM lacks."""
+"""The extension point for physics the baseline DIPM lacks.
 
-__all__ = ["Effect"]
+An effect also says how a diagnosis may propose it (``landlab_dipm.diagnostics``):
+the parameter it fits (``strength``), its ``levels`` (weakest first), whether
+it lengthens or shortens the runout (``lengthens``), the kinds of covariate
+it binds to (``covariate_kinds``), the level of its screen (``screen``), and
+the settings it takes on one covariate (:meth:`Effect.candidate_forms`). A
+subclass that declares a ``strength`` is a candidate of every diagnosis from
+the moment it is defined (:func:`candidate_classes`), without a change to
+the package.
+"""
+
+__all__ = ["Effect", "candidate_classes", "forget_candidate"]
+
+#: Classes that declare a ``strength``, in the order they were defined.
+_CANDIDATES = []
+
+
+def candidate_classes():
+    """Effect classes that declare a ``strength``, in the order they were defined.
+
+    Examples
+    --------
+    >>> from landlab_dipm.effects import BUILTIN_EFFECTS
+    >>> set(BUILTIN_EFFECTS.values()) <= set(candidate_classes())
+    True
+    """
+    return list(_CANDIDATES)
+
+
+def forget_candidate(cls):
+    """Stop proposing ``cls`` (a test's effect, once the test is done)."""
+    if cls in _CANDIDATES:
+        _CANDIDATES.remove(cls)
 
 
 class Effect:
@@ -28,6 +59,48 @@ class Effect:
     name = "effect"
     requires = ()
     param_bounds = {}
+
+    #: The parameter a diagnosis fits; None: the effect is never proposed.
+    strength = None
+    #: The strength's levels, weakest first.
+    levels = ()
+    #: Index of the level the screen runs at (the middle of five).
+    screen = 2
+    #: +1 if the effect lengthens the runout (the screen moves the baseline's
+    #: ``(n, i_cr)`` towards shorter runouts to leave it room), -1 if it
+    #: shortens it.
+    lengthens = 1
+    #: Kinds of covariate the effect binds to (``"categorical"``,
+    #: ``"continuous"``), through its ``covariate`` parameter.
+    covariate_kinds = ()
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if cls.__dict__.get("strength") is not None:
+            _CANDIDATES.append(cls)
+
+    @classmethod
+    def candidate_forms(cls, evidence):
+        """The settings a diagnosis proposes on one covariate.
+
+        Parameters
+        ----------
+        evidence : object
+            What the calibrated baseline's errors say of the covariate
+            (``landlab_dipm.diagnostics.candidates.CovariateEvidence``):
+            ``name``, ``kind``, ``units``, and the classes and thresholds
+            read from the errors.
+
+        Returns
+        -------
+        list of dict
+            One dict a candidate: ``fixed`` (effect parameters other than
+            the strength) and optionally ``why``, ``levels``, ``lengthens``,
+            ``variants`` (alternatives of one fixed setting, each a dict
+            overriding ``fixed``) and ``variant`` (the one to screen). The
+            default: the covariate, nothing else.
+        """
+        return [{"fixed": {"covariate": evidence.name}}]
 
     def __init__(self, **params):
         unknown = set(params) - set(self.default_params())

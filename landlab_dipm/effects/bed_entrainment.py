@@ -82,6 +82,23 @@ class BedEntrainment(Effect):
 
     name = "bed_entrainment"
     param_bounds = {"E": (0.0, 0.1), "min_speed": (0.0, 100.0)}
+    strength = "E"
+    levels = (0.003, 0.006, 0.012, 0.025, 0.05)
+    lengthens = 1
+    covariate_kinds = ("continuous",)
+
+    @classmethod
+    def candidate_forms(cls, evidence):
+        """The covariate as the erodible depth (m): one that is a length, or
+        declares no units, and is nowhere negative."""
+        if not (evidence.is_length() and evidence.minimum() >= 0):
+            return []
+        return [
+            {
+                "fixed": {"covariate": evidence.name},
+                "why": "the covariate as erodible depth (m)",
+            }
+        ]
 
     @classmethod
     def default_params(cls):

@@ -128,6 +128,34 @@ class LandcoverRoughness(Effect):
 
     name = "landcover_roughness"
     param_bounds = {"factor": (0.05, 20.0)}
+    strength = "factor"
+    #: Levels of the *rougher* candidate (shortens the runout).
+    levels = (1.5, 2.0, 3.0, 4.5, 7.0)
+    #: Levels of the *smoother* candidate (lengthens it).
+    smoother_levels = (0.67, 0.5, 0.33, 0.22, 0.15)
+    lengthens = -1
+    covariate_kinds = ("categorical",)
+
+    @classmethod
+    def candidate_forms(cls, evidence):
+        """Rougher on the class whose paths go with running too far, smoother
+        on the one whose paths go with running too short."""
+        rough, smooth = evidence.extreme_classes()
+        if rough is None:
+            return []
+        name = evidence.name
+        return [
+            {
+                "fixed": {"covariate": name, "classes": (rough,)},
+                "why": "paths over it go with running too far",
+            },
+            {
+                "fixed": {"covariate": name, "classes": (smooth,)},
+                "why": "paths over it go with running too short",
+                "levels": cls.smoother_levels,
+                "lengthens": 1,
+            },
+        ]
 
     @classmethod
     def default_params(cls):

@@ -93,6 +93,41 @@ class WaterUptake(Effect):
         "reduction": (0.0, 1.0),
         "dry_rate": (0.0, 10.0),
     }
+    strength = "reduction"
+    levels = (0.2, 0.35, 0.5, 0.65, 0.8)
+    lengthens = 1
+    covariate_kinds = ("categorical", "continuous")
+    #: Uptake rate (1/s) of the candidates: fast, so that "wet" acts at once.
+    candidate_rate = 0.2
+
+    @classmethod
+    def candidate_forms(cls, evidence):
+        """Wet: the class whose paths go with running too short, or at or above
+        the threshold read from the errors (the other thresholds as variants)."""
+        name, rate = evidence.name, cls.candidate_rate
+        if evidence.kind == "categorical":
+            wet = evidence.wettest_class()
+            if wet is None:
+                return []
+            return [
+                {
+                    "fixed": {"covariate": name, "wet_classes": (wet,), "rate": rate},
+                    "why": "paths over it go with running too short",
+                }
+            ]
+        read = evidence.wet_thresholds()
+        if read is None:
+            return []
+        cut, cuts = read
+        return [
+            {
+                "fixed": {"covariate": name, "rate": rate},
+                "why": f"wet at or above a threshold (the baseline runs "
+                f"too short above {cut:g}; fitted from there)",
+                "variants": tuple({"threshold": t} for t in cuts),
+                "variant": cuts.index(cut),
+            }
+        ]
 
     @classmethod
     def default_params(cls):
