@@ -47,6 +47,8 @@ NOT_RUN_CODE = (
     "study_cache.py",
     "probability.py",
     "plotting.py",
+    "charts.py",
+    "figures.py",
     "postprocess.py",
     "verification.py",
     "synthetic/",
