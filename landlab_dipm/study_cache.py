@@ -46,6 +46,7 @@ NOT_RUN_CODE = (
     "study.py",
     "study_cache.py",
     "probability.py",
+    "ensemble.py",
     "plotting.py",
     "charts.py",
     "figures.py",
