@@ -11,13 +11,13 @@ from .errors import AreaError
 from .fggml import fggml_to_geotiff, parse_fggml, read_fggml
 from .polygonize import mask_to_polygons
 from .raster import RasterGeo, read_dem, read_raster_on, utm_crs_for
+from .styles import write_qml
 from .vectors import nodes_under, rasterize_polygons, read_polygons
 from .writers import (
     OutputFolder,
     atomic_path,
     write_geopackage,
     write_geotiff,
-    write_qml,
 )
 
 __all__ = [

@@ -1,6 +1,6 @@
-"""QGIS styles (.qml) for continuous rasters: a colour ramp, 0 transparent.
+"""QGIS styles (.qml): class rasters (paletted) and continuous ones (a ramp).
 
-:func:`~landlab_dipm.io.writers.write_qml` styles class rasters (paletted);
+:func:`write_qml` styles class rasters (paletted);
 :func:`write_ramp_qml` styles a quantity (flow depth, speed, deposit): a
 QGIS "singleband pseudocolor" renderer whose interpolated ramp is sampled
 from a Matplotlib colour map, whose legend labels carry the units, and where
@@ -11,13 +11,94 @@ the raster is opened.
 
 import math
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 from matplotlib import colormaps
 from matplotlib.colors import to_hex
 
-from .writers import qml_renderer, save_qml
+from .atomic import atomic_path, parse_color
 
-__all__ = ["write_ramp_qml", "nice_maximum"]
+__all__ = ["write_qml", "write_ramp_qml", "nice_maximum", "qml_renderer", "save_qml"]
+
+
+def write_qml(path, classes):
+    """Write a QGIS 3 style (.qml) for a paletted raster, atomically.
+
+    Save it beside a raster with the same stem (``landcover.tif`` +
+    ``landcover.qml``) and QGIS applies it when the raster is opened.
+
+    Parameters
+    ----------
+    path : path-like
+    classes : dict
+        ``{value: (label, "#rrggbb")}``.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     out = write_qml(pathlib.Path(tmp) / "x.qml", {1: ("forest", "#1b9e77")})
+    ...     lines = out.read_text().splitlines()
+    ...     print([line.strip() for line in lines if "paletteEntry" in line])
+    ['<paletteEntry value="1" color="#1b9e77" label="forest" alpha="255" />']
+    """
+    qgis, renderer = qml_renderer("paletted")
+    ET.SubElement(renderer, "rasterTransparency")
+    palette = ET.SubElement(renderer, "colorPalette")
+    for value, (label, color) in sorted(classes.items()):
+        r, g, b, a = parse_color(color)
+        ET.SubElement(
+            palette,
+            "paletteEntry",
+            value=str(int(value)),
+            color=f"#{r:02x}{g:02x}{b:02x}",
+            label=str(label),
+            alpha=str(a),
+        )
+    return save_qml(path, qgis)
+
+
+def qml_renderer(kind, **attributes):
+    """A QGIS 3 style document and its ``rasterrenderer`` of type ``kind``.
+
+    Fill the renderer, then write the document with :func:`save_qml`.
+
+    Returns
+    -------
+    qgis, renderer : xml.etree.ElementTree.Element
+    """
+    qgis = ET.Element("qgis", version="3.28", styleCategories="AllStyleCategories")
+    pipe = ET.SubElement(qgis, "pipe")
+    renderer = ET.SubElement(
+        pipe,
+        "rasterrenderer",
+        type=kind,
+        band="1",
+        opacity="1",
+        alphaBand="-1",
+        **attributes,
+        nodataColor="",
+    )
+    return qgis, renderer
+
+
+def save_qml(path, qgis):
+    """Close the pipe of a :func:`qml_renderer` document and write it atomically."""
+    pipe = qgis.find("pipe")
+    ET.SubElement(pipe, "brightnesscontrast", brightness="0", contrast="0", gamma="1")
+    ET.SubElement(pipe, "huesaturation", saturation="0", grayscaleMode="0")
+    ET.SubElement(pipe, "rasterresampler", maxOversampling="2")
+    ET.SubElement(qgis, "blendMode").text = "0"
+    ET.indent(qgis)
+    text = "<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>\n"
+    text += ET.tostring(qgis, encoding="unicode") + "\n"
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return Path(path)
 
 
 def nice_maximum(value):

@@ -1,25 +1,25 @@
-"""Atomic, QGIS-ready outputs: GeoTIFF, QML style, GeoPackage, output folder.
+"""Atomic, QGIS-ready outputs: GeoTIFF, GeoPackage, output folder.
 
 Nothing here leaves a half-written file under its final name: a file is written
 to a hidden temporary file in the same folder and moved into place with
 ``os.replace``; an output folder is filled as a hidden sibling folder and swapped
 in at the end, the previous one being removed only once the new one is in place.
+The QGIS styles (.qml) beside the rasters are written by :mod:`.styles`.
 """
 
 import json
 import math
 import os
-import re
 import shutil
-import uuid
-import xml.etree.ElementTree as ET
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import rasterio
 import shapely
 from rasterio.enums import Resampling
+
+from .atomic import _token, atomic_path, parse_color
+from .styles import write_qml
 
 __all__ = [
     "atomic_path",
@@ -32,88 +32,6 @@ __all__ = [
 
 _BLOCK = 256
 _OVERVIEWS = (2, 4, 8)
-_SIDECARS = (".aux.xml",)
-
-
-def _token():
-    return uuid.uuid4().hex[:8]
-
-
-def _remove(path):
-    path = Path(path)
-    for p in [path] + [Path(f"{path}{s}") for s in _SIDECARS]:
-        try:
-            p.unlink()
-        except FileNotFoundError:
-            pass
-
-
-@contextmanager
-def atomic_path(final_path):
-    """Yield a temporary path to write to; move it to ``final_path`` on success.
-
-    The temporary file sits in the same folder (so ``os.replace`` is atomic),
-    is hidden (``.`` first) and keeps the suffix (so GDAL picks its driver):
-    ``out/.depth.tif.1a2b3c4d.tmp.tif``. On any exception, ``KeyboardInterrupt``
-    included, it is removed and ``final_path`` is left as it was. The parent
-    folder is created if needed.
-
-    Parameters
-    ----------
-    final_path : path-like
-
-    Yields
-    ------
-    pathlib.Path
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     final = pathlib.Path(tmp) / "note.txt"
-    ...     with atomic_path(final) as part:
-    ...         _ = part.write_text("done")
-    ...         hidden = part.name.startswith(".") and part.name.endswith(".tmp.txt")
-    ...     names = sorted(p.name for p in final.parent.iterdir())
-    ...     print(hidden, final.read_text(), names)
-    True done ['note.txt']
-    """
-    final = Path(final_path)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = final.with_name(f".{final.name}.{_token()}.tmp{final.suffix}")
-    try:
-        yield tmp
-        if not tmp.exists():
-            raise FileNotFoundError(f"{final}: nothing was written to {tmp.name}")
-        os.replace(tmp, final)
-        for suffix in _SIDECARS:
-            side = Path(f"{tmp}{suffix}")
-            if side.exists():
-                os.replace(side, Path(f"{final}{suffix}"))
-    except BaseException:
-        _remove(tmp)
-        raise
-
-
-def parse_color(color):
-    """An ``(r, g, b, a)`` tuple from ``"#rrggbb"``, ``"#rrggbbaa"`` or a tuple.
-
-    Examples
-    --------
-    >>> parse_color("#1b9e77"), parse_color((10, 20, 30))
-    ((27, 158, 119, 255), (10, 20, 30, 255))
-    """
-    if isinstance(color, str):
-        if not re.fullmatch(r"#[0-9a-fA-F]{6}([0-9a-fA-F]{2})?", color):
-            raise ValueError(f"colour must be '#rrggbb', got {color!r}")
-        rgba = [int(color[i : i + 2], 16) for i in range(1, len(color), 2)]
-    else:
-        rgba = [int(c) for c in color]
-    if len(rgba) == 3:
-        rgba.append(255)
-    if len(rgba) != 4 or not all(0 <= c <= 255 for c in rgba):
-        raise ValueError(f"colour must be 3 or 4 values in 0..255, got {color!r}")
-    return tuple(rgba)
 
 
 def _default_nodata(dtype):
@@ -270,86 +188,6 @@ def write_geotiff(
             if factors:
                 dst.build_overviews(factors, resampling)
                 dst.update_tags(ns="rio_overview", resampling=resampling.name)
-    return Path(path)
-
-
-def write_qml(path, classes):
-    """Write a QGIS 3 style (.qml) for a paletted raster, atomically.
-
-    Save it beside a raster with the same stem (``landcover.tif`` +
-    ``landcover.qml``) and QGIS applies it when the raster is opened.
-
-    Parameters
-    ----------
-    path : path-like
-    classes : dict
-        ``{value: (label, "#rrggbb")}``.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     out = write_qml(pathlib.Path(tmp) / "x.qml", {1: ("forest", "#1b9e77")})
-    ...     lines = out.read_text().splitlines()
-    ...     print([line.strip() for line in lines if "paletteEntry" in line])
-    ['<paletteEntry value="1" color="#1b9e77" label="forest" alpha="255" />']
-    """
-    qgis, renderer = qml_renderer("paletted")
-    ET.SubElement(renderer, "rasterTransparency")
-    palette = ET.SubElement(renderer, "colorPalette")
-    for value, (label, color) in sorted(classes.items()):
-        r, g, b, a = parse_color(color)
-        ET.SubElement(
-            palette,
-            "paletteEntry",
-            value=str(int(value)),
-            color=f"#{r:02x}{g:02x}{b:02x}",
-            label=str(label),
-            alpha=str(a),
-        )
-    return save_qml(path, qgis)
-
-
-def qml_renderer(kind, **attributes):
-    """A QGIS 3 style document and its ``rasterrenderer`` of type ``kind``.
-
-    Fill the renderer, then write the document with :func:`save_qml`.
-
-    Returns
-    -------
-    qgis, renderer : xml.etree.ElementTree.Element
-    """
-    qgis = ET.Element("qgis", version="3.28", styleCategories="AllStyleCategories")
-    pipe = ET.SubElement(qgis, "pipe")
-    renderer = ET.SubElement(
-        pipe,
-        "rasterrenderer",
-        type=kind,
-        band="1",
-        opacity="1",
-        alphaBand="-1",
-        **attributes,
-        nodataColor="",
-    )
-    return qgis, renderer
-
-
-def save_qml(path, qgis):
-    """Close the pipe of a :func:`qml_renderer` document and write it atomically."""
-    pipe = qgis.find("pipe")
-    ET.SubElement(pipe, "brightnesscontrast", brightness="0", contrast="0", gamma="1")
-    ET.SubElement(pipe, "huesaturation", saturation="0", grayscaleMode="0")
-    ET.SubElement(pipe, "rasterresampler", maxOversampling="2")
-    ET.SubElement(qgis, "blendMode").text = "0"
-    ET.indent(qgis)
-    text = "<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>\n"
-    text += ET.tostring(qgis, encoding="unicode") + "\n"
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
     return Path(path)
 
 

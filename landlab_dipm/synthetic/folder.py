@@ -74,7 +74,8 @@ def _readme(
 
 def _write_covariates(folder, terrain, covariates):
     """``covariates/<name>.tif``: land cover with its colours and QGIS style."""
-    from ..io.writers import write_geotiff, write_qml
+    from ..io.styles import write_qml
+    from ..io.writers import write_geotiff
 
     geo = terrain.geo
     (folder / "covariates").mkdir()
