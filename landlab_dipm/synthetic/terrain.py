@@ -37,26 +37,51 @@ def _neighbour(a, dr, dc, fill):
     return p[1 + dr : 1 + dr + ny, 1 + dc : 1 + dc + nx]
 
 
-def _propagate(z, rise, max_iter=10000):
+def _propagate(z, rise):
     """Min-plus propagation: ``z = min(z, z_neighbour + rise * distance)``.
 
-    The fixed point is a multi-source shortest path on the 8-neighbour grid
-    (edge weight: the mean ``rise`` of the two cells times the step length),
-    which :func:`scipy.sparse.csgraph.dijkstra` could give; it is kept
-    because the sources start at their own heights (``z``), which Dijkstra
-    takes only through a virtual source whose edge weights must be positive,
-    and the shipped samples are made by this sweep.
+    Its fixed point is a shortest path on the 8-neighbour grid (edge weight:
+    the mean ``rise`` of the two cells times the step length) from a virtual
+    source joined to every finite cell of ``z`` by an edge of weight ``z``:
+    :func:`scipy.sparse.csgraph.dijkstra`. The path sums are the ones the
+    sweep ``z_neighbour + rise * step`` adds, in the same order, so the result
+    is the sweep's to the bit (the shipped samples are unchanged). Dijkstra
+    takes no negative weight: ``z`` is shifted to start at 1 when it does not
+    (then equal to the sweep within rounding).
+
+    Examples
+    --------
+    >>> z = np.full((1, 4), np.inf); z[0, 0] = 10.0
+    >>> _propagate(z, np.ones((1, 4))).tolist()
+    [[10.0, 11.0, 12.0, 13.0]]
     """
-    z = z.copy()
-    for _ in range(max_iter):
-        before = z.copy()
-        for dr, dc in _NEIGHBOURS:
-            step = math.hypot(dr, dc)
-            r = 0.5 * (rise + _neighbour(rise, dr, dc, 0.0))
-            np.minimum(z, _neighbour(z, dr, dc, np.inf) + r * step, out=z)
-        if np.array_equal(before, z):
-            break
-    return z
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    ny, nx = z.shape
+    n = ny * nx
+    node = np.arange(n, dtype=float).reshape(ny, nx)
+    rows, cols, weights = [], [], []
+    for dr, dc in _NEIGHBOURS:
+        step = math.hypot(dr, dc)
+        r = 0.5 * (rise + _neighbour(rise, dr, dc, 0.0))
+        other = _neighbour(node, dr, dc, -1.0)
+        ok = other >= 0
+        rows.append(other[ok].astype(np.int64))
+        cols.append(node[ok].astype(np.int64))
+        weights.append((r * step)[ok])
+    start = z.ravel()
+    sources = np.flatnonzero(np.isfinite(start))
+    shift = 0.0 if start[sources].min() > 0 else 1.0 - start[sources].min()
+    rows.append(np.full(sources.size, n))
+    cols.append(sources)
+    weights.append(start[sources] + shift)
+    graph = coo_matrix(
+        (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(n + 1, n + 1),
+    ).tocsr()
+    dist = dijkstra(graph, directed=True, indices=n)[:n]
+    return (dist - shift if shift else dist).reshape(ny, nx)
 
 
 def _fill_sinks(z, fixed, max_iter=200):
