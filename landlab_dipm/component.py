@@ -8,7 +8,6 @@ import numpy as np
 from landlab import Component, RasterModelGrid
 
 from .effects.base import Effect
-from .kernels._config import GRAVITY
 from .kernels.cell_list import (
     bin_particles,
     bounding_box,
@@ -37,6 +36,7 @@ from .kernels.time_step import (
     max_speed_and_height,
     stable_time_step,
 )
+from .parameters import MODEL, SOLVER, check
 from .particles import ParticleState
 from .seeding import column_area, default_spacing, seed_from_thickness
 from .tracks import TrackRecorder
@@ -265,28 +265,28 @@ class DepthIntegratedParticleMethod(Component):
     def __init__(
         self,
         grid,
-        manning_n=0.1,
-        critical_angle_deg=6.0,
-        density=1800.0,
-        k0=0.5,
-        alpha=0.6,
-        d_lim_ratio=2.0,
-        smoothing_exponent=0.0,
+        manning_n=MODEL["manning_n"].default,
+        critical_angle_deg=MODEL["critical_angle_deg"].default,
+        density=MODEL["density"].default,
+        k0=MODEL["k0"].default,
+        alpha=MODEL["alpha"].default,
+        d_lim_ratio=MODEL["d_lim_ratio"].default,
+        smoothing_exponent=MODEL["smoothing_exponent"].default,
         spacing=None,
         particles=None,
         effects=(),
-        affected_depth=0.1,
+        affected_depth=MODEL["affected_depth"].default,
         nodata="sink",
-        max_time=3600.0,
-        rest_speed=0.01,
-        courant=0.25,
-        dt_max=1.0,
+        max_time=MODEL["max_time"].default,
+        rest_speed=MODEL["rest_speed"].default,
+        courant=SOLVER["courant"].default,
+        dt_max=SOLVER["dt_max"].default,
         update_topography=False,
         track_interval=1.0,
         track_stride=1,
         track_max_records=512,
         track_path=None,
-        gravity=GRAVITY,
+        gravity=SOLVER["gravity"].default,
         reorder_interval=20,
         threads=None,
     ):
@@ -303,37 +303,26 @@ class DepthIntegratedParticleMethod(Component):
             raise ValueError(
                 "field 'topographic__elevation' at node is required and missing"
             )
-        self._n = _positive("manning_n", manning_n)
-        icr = float(critical_angle_deg)
-        if not 0.0 <= icr < 90.0:
-            raise ValueError(
-                f"critical_angle_deg must be in [0, 90), got {critical_angle_deg!r}"
-            )
-        self._icr = icr
-        self._density = _positive("density", density)
-        self._k0 = _positive("k0", k0, allow_zero=True)
-        self._alpha = _positive("alpha", alpha)
-        self._d_lim_ratio = _positive("d_lim_ratio", d_lim_ratio)
-        if self._d_lim_ratio <= 1.0:
-            raise ValueError(f"d_lim_ratio must be > 1, got {d_lim_ratio!r}")
-        self._m = _positive("smoothing_exponent", smoothing_exponent, allow_zero=True)
+        self._n = check("manning_n", manning_n)
+        self._icr = icr = check("critical_angle_deg", critical_angle_deg)
+        self._density = check("density", density)
+        self._k0 = check("k0", k0)
+        self._alpha = check("alpha", alpha)
+        self._d_lim_ratio = check("d_lim_ratio", d_lim_ratio)
+        self._m = check("smoothing_exponent", smoothing_exponent)
         dx = float(grid.dx)
-        self._d0 = (
-            default_spacing(dx) if spacing is None else _positive("spacing", spacing)
-        )
-        self._affected_depth = _positive("affected_depth", affected_depth)
+        self._d0 = default_spacing(dx) if spacing is None else check("spacing", spacing)
+        self._affected_depth = check("affected_depth", affected_depth)
         if nodata not in NODATA_POLICIES:
             raise ValueError(
                 f"nodata must be one of {sorted(NODATA_POLICIES)}, got {nodata!r}"
             )
         self._nodata = nodata
-        self._max_time = _positive("max_time", max_time)
-        self._rest_speed = _positive("rest_speed", rest_speed)
-        self._courant = _positive("courant", courant)
-        if self._courant > 1.0:
-            raise ValueError(f"courant must be <= 1, got {courant!r}")
-        self._dt_max = _positive("dt_max", dt_max)
-        self._g = _positive("gravity", gravity)
+        self._max_time = check("max_time", max_time)
+        self._rest_speed = check("rest_speed", rest_speed)
+        self._courant = check("courant", courant)
+        self._dt_max = check("dt_max", dt_max)
+        self._g = check("gravity", gravity)
         self._reorder_interval = max(1, int(reorder_interval))
         if threads is not None and not (isinstance(threads, int) and threads >= 1):
             raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
@@ -696,20 +685,6 @@ class DepthIntegratedParticleMethod(Component):
             "rest_speed": self._rest_speed,
             "max_time": self._max_time,
         }
-
-    def total_mass(self):
-        """Mass of the columns still in the flow (kg)."""
-        return self._density * float(self._p.total_volume())
-
-    def kinetic_energy(self):
-        """Kinetic energy of the flow (J)."""
-        p = self._p
-        a = p.active
-        return (
-            0.5
-            * self._density
-            * float(np.sum(p.volume[a] * (p.vx[a] ** 2 + p.vy[a] ** 2)))
-        )
 
     def footprints(self):
         """Nodes reached by each failure's columns: ``{source: node array}``."""

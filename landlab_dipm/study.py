@@ -174,18 +174,6 @@ def parse_values(text, name="values"):
     return tuple(values)
 
 
-def _check_model_value(name, value):
-    if name == "manning_n" and not value > 0:
-        raise ValueError(f"manning_n must be > 0, got {value:g}")
-    if name == "critical_angle_deg" and not 0 <= value < 90:
-        raise ValueError(
-            f"critical_angle_deg must be in [0, 90) degrees, got {value:g}"
-        )
-    if name not in ("manning_n", "critical_angle_deg", "smoothing_exponent"):
-        if not value > 0:
-            raise ValueError(f"{name} must be > 0, got {value:g}")
-
-
 # ----------------------------------------------------------------- grids
 
 
@@ -259,6 +247,7 @@ class ParameterGrid:
         ...
         ValueError: manning_n must be > 0, got -0.1
         """
+        from .parameters import check
         from .workflow import MODEL_PARAMETERS
 
         make_effect, effect_to_spec = _effect_tools()
@@ -269,7 +258,7 @@ class ParameterGrid:
                 raise ValueError(f"unknown model parameter {name!r}; known: {known}")
             values = parse_values(text, name)
             for v in values:
-                _check_model_value(name, v)
+                check(name, v)
             dims.append((name, values))
         built = [make_effect(spec) for spec in effects]
         for dim, text in (effect_params or {}).items():

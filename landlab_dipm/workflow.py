@@ -6,7 +6,6 @@ without writing anything.
 """
 
 import json
-import math
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -22,6 +21,7 @@ from .io.outdir import check_output_dir, marker
 from .io.styles import nice_maximum, write_ramp_qml
 from .io.writers import atomic_path
 from .manifest import build_manifest, sha256_file, utc_now
+from .parameters import check, defaults
 from .plotting import plot_error_classes, plot_runout_map
 from .postprocess import mask_polygons, patch_table
 from .scoring import (
@@ -46,26 +46,27 @@ __all__ = [
 ]
 
 #: Model parameters accepted from the CLI, area.toml ``[dipm]`` and sweeps,
-#: with their defaults (the paper's averages for n and i_cr).
-MODEL_PARAMETERS = {
-    "manning_n": 0.1,
-    "critical_angle_deg": 6.0,
-    "density": 1800.0,
-    "k0": 0.5,
-    "affected_depth": 0.1,
-    "alpha": 0.6,
-    "d_lim_ratio": 2.0,
-    "smoothing_exponent": 0.0,
-    "spacing": None,
-    "max_time": 1800.0,
-    "rest_speed": 0.01,
-}
+#: with their defaults (the paper's averages for n and i_cr): those of the
+#: registry :data:`landlab_dipm.parameters.MODEL`.
+MODEL_PARAMETERS = defaults()
 
 
 def model_parameters(area=None, **overrides):
     """Defaults, then the area's ``[dipm]`` table, then ``overrides``.
 
-    Unknown names are a ``ValueError`` listing the known ones.
+    Unknown names are a ``ValueError`` listing the known ones; ``spacing``
+    and ``max_time`` are checked here (:func:`landlab_dipm.parameters.check`),
+    the others by the component.
+
+    Examples
+    --------
+    >>> p = model_parameters(manning_n=0.08)
+    >>> p["manning_n"], p["max_time"]
+    (0.08, 1800.0)
+    >>> model_parameters(max_time=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: max_time must be > 0, got 0.0
     """
     params = dict(MODEL_PARAMETERS)
     layers = []
@@ -83,15 +84,12 @@ def model_parameters(area=None, **overrides):
     if params["spacing"] is None and area is not None:
         params["spacing"] = default_spacing(area.geo.dx)
     for key in ("spacing", "max_time"):
-        value = params[key]
-        if value is None:
+        if params[key] is None:
             continue
         try:
-            ok = math.isfinite(float(value)) and float(value) > 0
-        except (TypeError, ValueError):
-            ok = False
-        if not ok:
-            raise ValueError(f"{key} must be a finite number > 0, got {value!r}")
+            check(key, params[key])
+        except TypeError as exc:  # a ValueError here, as before the registry
+            raise ValueError(str(exc)) from None
     return params
 
 

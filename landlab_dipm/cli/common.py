@@ -1,8 +1,9 @@
-"""What every ``dipm`` subcommand's parser has: its name and its docstring."""
+"""What every ``dipm`` subcommand's parser has: its name and its docstring, and
+the flags of the model parameters (from :mod:`landlab_dipm.parameters`)."""
 
 import argparse
 
-__all__ = ["command_parser"]
+__all__ = ["add_parameter_options", "command_parser", "parameter_flags"]
 
 
 def command_parser(prog, doc, *, epilog=True, parser_class=argparse.ArgumentParser):
@@ -24,3 +25,64 @@ def command_parser(prog, doc, *, epilog=True, parser_class=argparse.ArgumentPars
         epilog=rest if epilog else None,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+
+
+class _DeprecatedAlias(argparse.Action):
+    """An older spelling of a parameter's flag: stores the value, warns once."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        import warnings
+
+        warnings.warn(
+            f"{option_string} is deprecated: use {self.metavar_flag}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        setattr(namespace, self.dest, values)
+
+
+def add_parameter_options(ap, names, *, type=float, metavar=None, help=None):
+    """One option per model parameter of ``names``, spelt as the registry says.
+
+    The flag is the parameter's name with dashes
+    (:func:`landlab_dipm.parameters.flag`), its ``dest`` the name itself, its
+    default ``None`` (the parameter's default or the area's ``[dipm]``
+    applies). Older spellings (:attr:`~landlab_dipm.parameters.Parameter.
+    aliases`) are accepted, hidden from ``--help``, with a
+    ``DeprecationWarning``. ``help(parameter)`` gives the help text
+    (default :meth:`~landlab_dipm.parameters.Parameter.describe`).
+
+    Examples
+    --------
+    >>> ap = argparse.ArgumentParser()
+    >>> add_parameter_options(ap, ["manning_n", "critical_angle_deg"])
+    >>> args = ap.parse_args(["--manning-n", "0.08", "--critical-angle", "7"])
+    >>> args.manning_n, args.critical_angle_deg
+    (0.08, 7.0)
+    """
+    from ..parameters import MODEL, flag
+
+    for name in names:
+        param = MODEL[name]
+        text = param.describe() if help is None else help(param)
+        ap.add_argument(
+            flag(name), dest=name, type=type, default=None, metavar=metavar, help=text
+        )
+        for alias in param.aliases:
+            action = ap.add_argument(
+                alias,
+                dest=name,
+                type=type,
+                default=None,
+                metavar=metavar,
+                action=_DeprecatedAlias,
+                help=argparse.SUPPRESS,
+            )
+            action.metavar_flag = flag(name)
+
+
+def parameter_flags(names):
+    """Every spelling of the flags of ``names`` (aliases included)."""
+    from ..parameters import MODEL, flag
+
+    return tuple(s for n in names for s in (flag(n), *MODEL[n].aliases))

@@ -21,9 +21,17 @@ import sys
 from contextlib import ExitStack
 from pathlib import Path
 
-from .common import command_parser
+from .common import add_parameter_options, command_parser
 
 PROG = "diagnose_area.py"
+
+#: Model parameters the options may hold fixed for every run (n and i_cr are
+#: calibrated).
+FIXED_PARAMETERS = ("k0", "affected_depth")
+
+
+def _fixed_help(param):
+    return param.describe().replace("; default", " of every run; default")
 
 
 def add_common(ap):
@@ -54,19 +62,7 @@ def add_common(ap):
         action="store_true",
         help="let area.toml name files outside the area folder",
     )
-    ap.add_argument(
-        "--k0",
-        type=float,
-        default=None,
-        help="static earth pressure K0 of every run (default 0.5 or area.toml "
-        "[dipm]); n and i_cr are calibrated",
-    )
-    ap.add_argument(
-        "--affected-depth",
-        type=float,
-        default=None,
-        help="affected once the flow is this deep (m; default 0.1 or area.toml)",
-    )
+    add_parameter_options(ap, FIXED_PARAMETERS, help=_fixed_help)
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
     from .messages import add_output_options
 
@@ -75,7 +71,7 @@ def add_common(ap):
 
 def fixed_parameters(args):
     """The model parameters the options hold fixed for every run."""
-    named = {"k0": args.k0, "affected_depth": args.affected_depth}
+    named = {name: getattr(args, name) for name in FIXED_PARAMETERS}
     return {k: v for k, v in named.items() if v is not None}
 
 

@@ -1,7 +1,7 @@
 """Run the DIPM on one study area end to end.
 
     dipm run-area tomisato
-    dipm run-area path/to/area --manning-n 0.08 --critical-angle 7
+    dipm run-area path/to/area --manning-n 0.08 --critical-angle-deg 7
 
 (``python pipelines/run_area.py`` takes the same arguments.)
 
@@ -16,9 +16,19 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .common import command_parser
+from .common import add_parameter_options, command_parser
 
 PROG = "run_area.py"
+
+#: The model parameters with a flag (``--manning-n`` ...).
+RUN_PARAMETERS = (
+    "manning_n",
+    "critical_angle_deg",
+    "k0",
+    "affected_depth",
+    "spacing",
+    "max_time",
+)
 
 
 def parse_args(argv, prog=PROG):
@@ -33,41 +43,7 @@ def parse_args(argv, prog=PROG):
         help="re-run the run of outputs/X/manifest.json and check the "
         "rasters come out bit-identical",
     )
-    ap.add_argument(
-        "--manning-n",
-        type=float,
-        default=None,
-        help="Manning's n (s m^-1/3); default 0.1 or area.toml [dipm]",
-    )
-    ap.add_argument(
-        "--critical-angle",
-        type=float,
-        default=None,
-        help="critical deposition angle i_cr (degrees); default 6",
-    )
-    ap.add_argument(
-        "--k0",
-        type=float,
-        default=None,
-        help="static earth pressure coefficient K0 of eq. 3; default 0.5 "
-        "(1 - sin 30 deg) or area.toml [dipm]",
-    )
-    ap.add_argument(
-        "--affected-depth",
-        type=float,
-        default=None,
-        help="a cell is affected once the flow is this deep over it (m); "
-        "default 0.1 or area.toml [dipm]",
-    )
-    ap.add_argument(
-        "--spacing",
-        type=float,
-        default=None,
-        help="particle spacing d0 (m); default half the DEM cell",
-    )
-    ap.add_argument(
-        "--max-time", type=float, default=None, help="longest simulated time (s)"
-    )
+    add_parameter_options(ap, RUN_PARAMETERS)
     ap.add_argument(
         "--effect",
         action="append",
@@ -152,12 +128,7 @@ def _main(args, prog):
                 allow_outside=args.allow_outside,
                 force=args.force,
                 tracks=args.tracks,
-                manning_n=args.manning_n,
-                critical_angle_deg=args.critical_angle,
-                k0=args.k0,
-                affected_depth=args.affected_depth,
-                spacing=args.spacing,
-                max_time=args.max_time,
+                **{name: getattr(args, name) for name in RUN_PARAMETERS},
             )
     except (ValueError, TypeError, OSError) as exc:
         print_error(prog, exc, verbose=args.verbose)

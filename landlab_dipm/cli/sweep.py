@@ -2,7 +2,7 @@
 
     dipm sweep tomisato
     dipm sweep tomisato horonai --manning-n 0.03:0.3:8 \\
-        --critical-angle 2:12:6 --scheduler tcp://10.0.0.5:8786
+        --critical-angle-deg 2:12:6 --scheduler tcp://10.0.0.5:8786
     dipm sweep horonai --effect water_uptake \\
         --effect-param water_uptake.reduction=0:0.8:5 --search
     dipm sweep tomisato --search --probability --best
@@ -39,12 +39,25 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .common import command_parser
+from ..parameters import flag
+from .common import add_parameter_options, command_parser, parameter_flags
 
 PROG = "sweep_area.py"
 
 
-RANGE_OPTIONS = ("--manning-n", "--critical-angle", "--k0", "--effect-param")
+#: The model parameters with a range flag (``--manning-n RANGE`` ...).
+SWEPT_PARAMETERS = ("manning_n", "critical_angle_deg", "k0")
+RANGE_OPTIONS = (*parameter_flags(SWEPT_PARAMETERS), "--effect-param")
+
+
+def _range_help(param):
+    from ..study import DEFAULT_RANGES
+
+    head = f"{param.doc} {param.symbol} values ({param.units})"
+    if param.name in DEFAULT_RANGES:
+        return f"{head}; default {DEFAULT_RANGES[param.name]}"
+    default = param.default_doc or f"{param.default:g}"
+    return f"{head}, e.g. 0.3:0.7:3; default: not swept, {default} or area.toml [dipm]"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -71,24 +84,8 @@ def parse_args(argv, prog=PROG):
     ap.add_argument(
         "areas", nargs="+", metavar="AREA", help="name under data_samples/ or folder"
     )
-    ap.add_argument(
-        "--manning-n",
-        default=None,
-        metavar="RANGE",
-        help="Manning's n values (default 0.03:0.3:8)",
-    )
-    ap.add_argument(
-        "--critical-angle",
-        default=None,
-        metavar="RANGE",
-        help="critical deposition angle i_cr values, degrees (default 2:12:6)",
-    )
-    ap.add_argument(
-        "--k0",
-        default=None,
-        metavar="RANGE",
-        help="static earth pressure K0 values, e.g. 0.3:0.7:3 (default: not "
-        "swept, 0.5 or area.toml [dipm])",
+    add_parameter_options(
+        ap, SWEPT_PARAMETERS, type=None, metavar="RANGE", help=_range_help
     )
     ap.add_argument(
         "--effect",
@@ -176,8 +173,7 @@ def parse_args(argv, prog=PROG):
             if value is not None:
                 ap.error(f"{option} needs --ensemble")
     else:
-        grid_options = [o for o in RANGE_OPTIONS if o != "--effect-param"]
-        drop = [o for o in grid_options if getattr(args, o[2:].replace("-", "_"))]
+        drop = [flag(n) for n in SWEPT_PARAMETERS if getattr(args, n) is not None]
         drop += ["--effect-param"] * bool(args.effect_param)
         drop += ["--search"] * args.search
         if drop:
@@ -208,12 +204,10 @@ def _design(args):
             args.ensemble, args.runs, seed=seed, effects=args.effect
         )
     ranges = {
-        "manning_n": args.manning_n or DEFAULT_RANGES["manning_n"],
-        "critical_angle_deg": args.critical_angle
-        or DEFAULT_RANGES["critical_angle_deg"],
+        name: getattr(args, name) or DEFAULT_RANGES.get(name)
+        for name in SWEPT_PARAMETERS
     }
-    if args.k0 is not None:
-        ranges["k0"] = args.k0
+    ranges = {name: text for name, text in ranges.items() if text is not None}
     return ParameterGrid.from_ranges(
         ranges, effects=args.effect, effect_params=effect_ranges(args.effect_param)
     )
