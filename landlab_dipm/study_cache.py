@@ -9,7 +9,8 @@ A run is identified by a **key**, the SHA-256 of
   (:func:`code_digest`: with an editable install, editing the code between
   two sweeps must not bring back results of the old code). Modules that
   cannot change a run's scores are left out (:data:`NOT_RUN_CODE`: studies,
-  plots, diagnostics, synthetic areas), so editing them keeps the cache.
+  plots, diagnostics, synthetic areas, the run engine's bookkeeping), so
+  editing them keeps the cache.
 
 So editing any input, parameter, effect or the code, or upgrading the package,
 gives new keys, and a repeated sweep finds every run it has already done. Entries are
@@ -44,6 +45,9 @@ CACHE_FORMAT = 1
 NOT_RUN_CODE = (
     "study.py",
     "study_cache.py",
+    "study_grid.py",
+    "study_search.py",
+    "engine.py",
     "probability.py",
     "plotting.py",
     "postprocess.py",

@@ -3,30 +3,36 @@
 A diagnosis needs more of a run than a parameter sweep does: the scores of
 every failure (to cross-validate over failures), the simulated mask and each
 failure's footprint (for the error maps and the covariate signals). So a
-diagnostics run is :func:`run_detailed`: load the area, add the DEM-derived
+diagnostics run is :func:`landlab_dipm.engine.evaluate` with ``detail=
+"diagnostics"`` (:func:`run_detailed`): load the area, add the DEM-derived
 covariates an effect asks for (:mod:`.terrain`), simulate, score, and return
-all of it as plain JSON-able data (node sets run-length encoded).
+all of it as plain JSON-able data (node sets run-length encoded,
+:func:`encode_nodes`).
 
-:class:`Runner` runs many of them with the machinery of
-:mod:`landlab_dipm.study`: the same run cache (:class:`~landlab_dipm.
-study_cache.RunCache`, keyed by :func:`~landlab_dipm.study_cache.run_key` on
-the SHA-256 of the area's inputs, the parameters, the effect specs and the
-package version, here tagged ``+diagnostics``), and a ``dask.distributed``
-client when given one (one numba thread per task), serially otherwise.
+:class:`Runner` runs many of them through the sweeps' run engine
+(:class:`landlab_dipm.engine.Executor`): the same run cache
+(:class:`~landlab_dipm.study_cache.RunCache`, keyed by
+:func:`~landlab_dipm.study_cache.run_key` on the SHA-256 of the area's
+inputs, the parameters, the effect specs and the package version, here
+tagged ``+diagnostics``), and a ``dask.distributed`` client when given one
+(one numba thread per task), serially otherwise.
 """
 
-import copy
-import functools
 import math
-import time
 from pathlib import Path
 
 import numpy as np
 
 from .. import __version__
-from ..study import _load, _stamp, numba_threads
+from ..engine import (
+    Executor,
+    Job,
+    derived_covariates,
+    evaluate,
+    loaded_area,
+    tidy_params,
+)
 from ..study_cache import RunCache, input_hashes, run_key
-from .terrain import DERIVED_COVARIATES, dem_covariates
 
 __all__ = [
     "CACHE_TAG",
@@ -37,26 +43,11 @@ __all__ = [
     "zone_partition",
     "partition_scores",
     "canonical_effects",
-    "tidy_params",
 ]
 
 #: Appended to the package version in the cache keys of diagnostics runs (their
 #: results hold more than a sweep's, so they never share an entry).
 CACHE_TAG = "diagnostics-1"
-
-_PER_FAILURE_KEYS = (
-    "failure_id",
-    "tp",
-    "fp",
-    "fn",
-    "source_cells",
-    "simulated_cells",
-    "observed_cells",
-    "simulated_runout_m",
-    "observed_runout_m",
-    "runout_error_m",
-    "shares_zone_with",
-)
 
 
 def encode_nodes(nodes):
@@ -189,23 +180,6 @@ def add_partition(area, result):
     return result
 
 
-def tidy_params(params):
-    """Parameters rounded to 12 significant digits (so keys do not drift).
-
-    Examples
-    --------
-    >>> tidy_params({"manning_n": 0.1 + 1e-17, "critical_angle_deg": 6})
-    {'manning_n': 0.1, 'critical_angle_deg': 6.0}
-    """
-    out = {}
-    for key, value in params.items():
-        if isinstance(value, bool) or value is None or isinstance(value, str):
-            out[key] = value
-        else:
-            out[key] = float(f"{float(value):.12g}")
-    return out
-
-
 def canonical_effects(effects):
     """Effect specs in the registry's canonical form (instances accepted)."""
     from ..effects.registry import effect_to_spec, make_effect
@@ -213,89 +187,26 @@ def canonical_effects(effects):
     return tuple(effect_to_spec(make_effect(e)) for e in effects)
 
 
-@functools.lru_cache(maxsize=4)
-def _derived(path, allow_outside, stamp):
-    area = _load(path, allow_outside, stamp)
-    z = area.grid.at_node["topographic__elevation"]
-    return dem_covariates(z, area.geo.shape, area.geo.dx)
-
-
 def load_for_run(area_path, *, allow_outside=False):
     """The loaded area of ``area_path`` (kept per process while its files are
     unchanged; do not modify it) and its DEM-derived covariates."""
-    path = str(Path(area_path).resolve())
-    stamp = _stamp(path, allow_outside)
-    return _load(path, allow_outside, stamp), _derived(path, allow_outside, stamp)
-
-
-def _add_derived(area, derived, effects):
-    """Put the DEM-derived covariates the effects read on the (copied) grid."""
-    for effect in effects:
-        for name in effect.requires:
-            short = name.removeprefix("covariate__")
-            if name in area.grid.at_node or short not in DERIVED_COVARIATES:
-                continue
-            area.grid.add_field(name, derived[short].copy(), at="node")
+    return (
+        loaded_area(area_path, allow_outside=allow_outside),
+        derived_covariates(area_path, allow_outside=allow_outside),
+    )
 
 
 def run_detailed(area_path, params, effects=(), *, allow_outside=False, threads=None):
-    """One run with everything a diagnosis needs. Writes nothing.
-
-    Parameters
-    ----------
-    area_path : path-like
-        Area folder with an observed area.
-    params : dict
-        Model parameters over the defaults and the area's ``[dipm]`` table.
-    effects : sequence of str
-        Effect specs; an effect may read a DEM-derived covariate
-        (:data:`~.terrain.DERIVED_COVARIATES`) the area does not ship.
-    allow_outside : bool
-    threads : int, optional
-        Numba threads for this run (results do not depend on it).
-
-    Returns
-    -------
-    dict
-        ``tp, fp, fn, tn, accuracy_index``, ``parameters`` (resolved),
-        ``effects``, ``per_failure`` (per failure: ``failure_id, tp, fp, fn,
-        source_cells, simulated_cells, observed_cells, simulated_runout_m,
-        observed_runout_m, runout_error_m, shares_zone_with``), ``simulated``
-        and ``footprints`` (``{failure id: nodes}``) as run-length codes
-        (:func:`encode_nodes`), ``steps``, ``simulated_time_s``, ``at_rest``,
-        ``outflow_volume_m3``, ``run_time_s``.
-    """
-    from ..effects.registry import make_effect
-    from ..workflow import model_parameters, score, simulate, simulated_affected
-
-    t0 = time.perf_counter()
-    base, derived = load_for_run(area_path, allow_outside=allow_outside)
-    area = copy.deepcopy(base)
-    p = model_parameters(area, **params)
-    built = [make_effect(spec) for spec in effects]
-    _add_derived(area, derived, built)
-    with numba_threads(threads):
-        dipm = simulate(area, p, built)
-    summary, _ = score(area, dipm, p)
-    if summary is None:
-        raise ValueError(f"{area.name}: no observed area to score against")
-    sim = simulated_affected(area, dipm)
-    per = [{k: row[k] for k in _PER_FAILURE_KEYS} for row in summary["per_failure"]]
-
-    return {
-        **summary["confusion"],
-        "accuracy_index": summary["accuracy_index"],
-        "parameters": summary["parameters"],
-        "effects": list(effects),
-        "per_failure": per,
-        "simulated": encode_nodes(np.flatnonzero(sim)),
-        "footprints": {str(k): encode_nodes(v) for k, v in dipm.footprints().items()},
-        "steps": int(dipm.n_steps),
-        "simulated_time_s": float(dipm.time),
-        "at_rest": bool(dipm.at_rest),
-        "outflow_volume_m3": float(dipm.outflow_volume),
-        "run_time_s": time.perf_counter() - t0,
-    }
+    """One run with everything a diagnosis needs: :func:`~landlab_dipm.engine.
+    evaluate` with ``detail="diagnostics"``. Writes nothing."""
+    return evaluate(
+        area_path,
+        params,
+        effects,
+        detail="diagnostics",
+        allow_outside=allow_outside,
+        threads=threads,
+    )
 
 
 class Runner:
@@ -371,8 +282,9 @@ class Runner:
     def run(self, jobs):
         """Results of ``jobs``, a sequence of ``(params, effect specs)``, in order.
 
-        Parameters are tidied (:func:`tidy_params`) and effects put in canonical
-        form, so equal runs share one key; each distinct run is computed once.
+        Parameters are tidied (:func:`~landlab_dipm.engine.tidy_params`) and
+        effects put in canonical form, so equal runs share one key; each
+        distinct run is computed once.
         """
         prepared = []
         for params, effects in jobs:
@@ -381,68 +293,33 @@ class Runner:
             prepared.append((self.key(params, effects), params, effects))
         todo = {}
         for key, params, effects in prepared:
-            if key in self._memo or key in todo:
-                continue
-            hit = self.cache.get(key)
-            if hit is not None:
-                self._memo[key] = hit
-                self.cached += 1
-            else:
-                todo[key] = (params, effects)
-        done = self._compute(todo)
-        if self.progress and todo:
+            if key not in self._memo and key not in todo:
+                todo[key] = Job(
+                    key=key,
+                    area_path=self.area_path,
+                    params=params,
+                    effects=effects,
+                    allow_outside=self.allow_outside,
+                    cache=self.cache,
+                    info={"params": params, "effects": list(effects), "tag": CACHE_TAG},
+                )
+        executor = Executor(
+            client=self.client, threads=self.threads, detail="diagnostics"
+        )
+        found, missing = executor.split(list(todo.values()))
+        for job, result in found:
+            self._memo[job.key] = result
+            self.cached += 1
+        done = executor.compute(missing)
+        if self.progress and missing:
             from tqdm.auto import tqdm
 
-            done = tqdm(done, total=len(todo), desc="runs", unit="run", leave=False)
-        for key, result in done:
-            params, effects = todo[key]
-            self.cache.put(
-                key, result, params=params, effects=list(effects), tag=CACHE_TAG
-            )
-            self._memo[key] = result
+            done = tqdm(done, total=len(missing), desc="runs", unit="run", leave=False)
+        for job, result in done:
+            self._memo[job.key] = result
             self.ran += 1
             self.run_times.append(float(result.get("run_time_s", 0.0)))
         return [self._memo[key] for key, _, _ in prepared]
-
-    def _compute(self, todo):
-        if not todo:
-            return
-        if self.client is None:
-            for key, (params, effects) in todo.items():
-                yield (
-                    key,
-                    run_detailed(
-                        self.area_path,
-                        params,
-                        effects,
-                        allow_outside=self.allow_outside,
-                        threads=self.threads,
-                    ),
-                )
-            return
-        from distributed import as_completed
-
-        futures = {}
-        for key, (params, effects) in todo.items():
-            fut = self.client.submit(
-                run_detailed,
-                self.area_path,
-                params,
-                effects,
-                allow_outside=self.allow_outside,
-                threads=1,
-                key=f"dipm-diagnostics-{key}",
-            )
-            futures[fut.key] = (key, fut)
-        pending = {f for _, f in futures.values()}
-        try:
-            for fut in as_completed(list(pending)):
-                pending.discard(fut)
-                yield futures[fut.key][0], fut.result()
-                fut.release()
-        finally:
-            if pending:
-                self.client.cancel(list(pending))
 
 
 def accuracy(tp, fp, fn):

@@ -11,7 +11,7 @@ from landlab_dipm.diagnostics.candidates import (
     failure_units,
     make_folds,
 )
-from landlab_dipm.diagnostics.runs import decode_nodes, encode_nodes, tidy_params
+from landlab_dipm.diagnostics.runs import decode_nodes, encode_nodes
 from landlab_dipm.diagnostics.signals import (
     cramers_v,
     holm,
@@ -20,6 +20,7 @@ from landlab_dipm.diagnostics.signals import (
     spearman_permutation_p,
 )
 from landlab_dipm.diagnostics.terrain import curvatures, dem_covariates, slope_deg
+from landlab_dipm.engine import tidy_params
 
 # ---------------------------------------------------------------- terrain
 
