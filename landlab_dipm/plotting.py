@@ -30,6 +30,7 @@ from landlab_dipm.scoring import ERROR_CLASSES
 
 __all__ = [
     "hillshade",
+    "save_figure",
     "plot_runout_map",
     "plot_error_classes",
     "plot_interaction_curve",
@@ -95,7 +96,7 @@ def _new_figure(figsize):
     return fig
 
 
-def _save(fig, path, dpi=150):
+def save_figure(fig, path, dpi=150):
     """Save ``fig`` to ``path`` through a temporary file in the same folder."""
     path = Path(path)
     folder = path.parent
@@ -340,7 +341,7 @@ def plot_runout_map(
     ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.85)
     _text_box(ax, _format_text(extra_text))
     add_map_furniture(ax, (left, right, bottom, top), crs)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_error_classes(
@@ -405,7 +406,7 @@ def plot_error_classes(
     ]
     ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.85)
     add_map_furniture(ax, _extent(grid_geometry), crs)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_interaction_curve(path, d_ratio, pair_total, theory):
@@ -459,7 +460,7 @@ def plot_interaction_curve(path, d_ratio, pair_total, theory):
     ax.set_ylabel(r"non-dimensional force $f/(K_0 h_0/d_0)$")
     ax.grid(alpha=0.3)
     ax.legend()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _cell_edges(values, name):
@@ -608,4 +609,4 @@ def plot_heatmap(
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -34,6 +34,7 @@ __all__ = [
     "Confusion",
     "confusion",
     "error_classes",
+    "jsonable",
     "runout_length",
     "per_failure_scores",
     "score_summary",
@@ -62,14 +63,14 @@ def _none_if_nan(value):
     return None if isinstance(value, float) and math.isnan(value) else value
 
 
-def _jsonable(value):
+def jsonable(value):
     """Plain Python copy of ``value`` (numpy scalars unwrapped, NaN -> None)."""
     if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
+        return jsonable(value.tolist())
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
@@ -596,12 +597,12 @@ def score_summary(confusion, per_failure, parameters, area_name):
     table = confusion.as_dict()
     return {
         "area": str(area_name),
-        "parameters": _jsonable(dict(parameters)),
+        "parameters": jsonable(dict(parameters)),
         "confusion": {k: table[k] for k in ("tp", "fp", "fn", "tn")},
         **{
             k: table[k]
             for k in ("accuracy_index", "precision", "recall", "f1", "kappa")
         },
         **{k: table[k] for k in PEER_SCORES},
-        "per_failure": _jsonable(list(per_failure)),
+        "per_failure": jsonable(list(per_failure)),
     }

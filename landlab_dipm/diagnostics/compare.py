@@ -19,8 +19,9 @@ import math
 import time
 from dataclasses import dataclass, field
 
+from .calibration import BASELINE_BUDGET, calibrate_with_effects
 from .candidates import Family, cross_validate, make_folds
-from .diagnose import BASELINE_BUDGET, calibrate_with_effects, run_error_map
+from .error_maps import run_error_map
 from .runs import add_partition, canonical_effects, load_for_run
 
 __all__ = ["Comparison", "compare", "PAPER_DEFAULTS"]
@@ -76,11 +77,11 @@ class Comparison:
         return out
 
     def as_dict(self):
-        from ..scoring import _jsonable
+        from ..scoring import jsonable
 
         pb, rb = self.best("baseline")
         pe, re = self.best("extended")
-        return _jsonable(
+        return jsonable(
             {
                 "area": self.area.name,
                 "baseline": {

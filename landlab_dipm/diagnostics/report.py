@@ -18,8 +18,11 @@ from matplotlib.colors import ListedColormap, to_rgba
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from ..plotting import _save, hillshade, plot_error_classes
+from ..plotting import hillshade, plot_error_classes, save_figure
 from ..scoring import ERROR_CLASSES
+from .candidate_steps import REPEATS
+from .candidates import SIGNIFICANCE
+from .signals import STRONG
 
 __all__ = [
     "write_diagnosis",
@@ -68,7 +71,7 @@ def plot_signals(path, signals, *, top=16):
     if not rows:
         ax.text(0.5, 0.5, "no signal could be computed", ha="center", va="center")
         ax.set_axis_off()
-        return _save(fig, path)
+        return save_figure(fig, path)
     labels = [_signal_label(s) for s in rows]
     values = [np.sign(s["effect_size"]) * s["strength"] for s in rows]
     colours = ["#d7191c" if s["strong"] else "#999999" for s in rows]
@@ -82,7 +85,7 @@ def plot_signals(path, signals, *, top=16):
         "twice the null)"
     )
     ax.set_title("covariate signals (red: strong)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _signal_label(s):
@@ -101,7 +104,7 @@ def plot_candidates(path, candidates, *, threshold=2.0):
     if not rows:
         ax.text(0.5, 0.5, "no candidate", ha="center", va="center")
         ax.set_axis_off()
-        return _save(fig, path)
+        return save_figure(fig, path)
     gains = [
         r["cv_gain"] if r.get("cv_gain") is not None else (r["in_sample_gain"] or 0.0)
         for r in rows
@@ -118,7 +121,7 @@ def plot_candidates(path, candidates, *, threshold=2.0):
         else "in-sample accuracy gain (points; no cross-validation possible)"
     )
     ax.set_title("candidate effects (green: significant)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_ladder(path, ladder):
@@ -136,7 +139,7 @@ def plot_ladder(path, ladder):
     ax.set_ylabel("accuracy index (%)")
     ax.set_ylim(0, min(100, max(acc) * 1.15 + 5))
     ax.set_title("accuracy ladder")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _draw_classes(ax, classes, elevation, geo, title):
@@ -189,7 +192,7 @@ def plot_error_maps(path, maps, elevation, geo, titles):
         for k in (1, 2, 3)
     ]
     axes[-1].legend(handles=handles, loc="lower right", fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_per_failure(path, rows):
@@ -219,7 +222,7 @@ def plot_per_failure(path, rows):
     ax.set_ylabel("extended accuracy of the failure (%)")
     ax.legend(fontsize=8, loc="lower right")
     ax.set_title("per-failure change")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 # ---------------------------------------------------------------- tables
@@ -326,6 +329,43 @@ def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None, force=F
     return Path(out_dir)
 
 
+def _times(factor):
+    """``twice`` for 2, else ``3 times``."""
+    return "twice" if factor == 2 else f"{factor:g} times"
+
+
+def _strong_text():
+    """What makes a signal strong, from :data:`~.signals.STRONG`.
+
+    Examples
+    --------
+    >>> _strong_text()
+    'Strong: p adj. < 0.05 and the effect at least its threshold (SMD 0.5, share 0.10, rho 0.5) and twice the null.'
+    """  # noqa: E501
+    m = STRONG["min_effect"]
+    return (
+        f"Strong: p adj. < {STRONG['p']:g} and the effect at least its threshold "
+        f"(SMD {m['smd']:g}, share {m['share']:.2f}, rho {m['spearman']:g}) and "
+        f"{_times(STRONG['null_factor'])} the null."
+    )
+
+
+def _significant_text():
+    """What makes a candidate significant, from :data:`~.candidates.SIGNIFICANCE`.
+
+    Examples
+    --------
+    >>> _significant_text()
+    'Significant: mean gain > 2 points, positive on at least 80 % of the folds, one-sided paired t-test p < 0.05.'
+    """  # noqa: E501
+    c = SIGNIFICANCE
+    return (
+        f"Significant: mean gain > {c['min_gain']:g} points, positive on at least "
+        f"{100 * c['positive_folds']:g} % of the folds, one-sided paired t-test "
+        f"p < {c['p']:g}."
+    )
+
+
 def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
     area = diag.area
     b = data["baseline"]
@@ -397,9 +437,7 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
         "calibrated run (what a mis-set parameter produces) and for the "
         "calibrated run against its own outline shrunk or grown by a cell or "
         "with gaps of two cells filled (what a mapped outline produces), the "
-        "largest. Strong: p adj. < "
-        "0.05 and the effect at least its threshold (SMD 0.5, share 0.10, rho "
-        "0.5) and twice the null.",
+        "largest. " + _strong_text(),
         "",
         "![signals](signals.png)",
         "",
@@ -426,11 +464,9 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
         "",
         f"Each candidate is fitted and scored with cross-validation over failures "
         f"({data['folds']} folds, failures sharing an observed zone kept together, "
-        "20 random splits): fitted = its best evaluated parameter set on the "
-        "training failures, scored on the held-out ones, against the baseline "
-        "fitted the same way on the same folds. Significant: mean gain > 2 "
-        "points, positive on at least 80 % of the folds, one-sided paired t-test "
-        "p < 0.05.",
+        f"{REPEATS} random splits): fitted = its best evaluated parameter set on "
+        "the training failures, scored on the held-out ones, against the baseline "
+        "fitted the same way on the same folds. " + _significant_text(),
         "",
         "![candidates](candidates.png)",
         "",

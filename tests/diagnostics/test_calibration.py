@@ -8,8 +8,8 @@ it misses. A climb from a start point next to the peak must reach it.
 import numpy as np
 import pytest
 
+from landlab_dipm.diagnostics.calibration import calibrate_with_effects
 from landlab_dipm.diagnostics.candidates import ICR_VALUES, N_VALUES
-from landlab_dipm.diagnostics.diagnose import calibrate_with_effects
 
 PEAK = (2, 3)
 

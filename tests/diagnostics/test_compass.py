@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from landlab_dipm.diagnostics.candidates import ICR_VALUES, N_VALUES, Candidate
-from landlab_dipm.diagnostics.diagnose import _compass
+from landlab_dipm.diagnostics.local_search import compass as _compass
 
 CUTS = (0.45, 0.5, 0.55, 0.6, 0.7)
 READ = 4  # the threshold read from the errors: 0.7

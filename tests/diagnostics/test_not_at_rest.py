@@ -2,7 +2,7 @@
 
 import math
 
-from landlab_dipm.diagnostics.diagnose import _acc
+from landlab_dipm.diagnostics.calibration import counted_accuracy as _acc
 
 
 def test_a_run_still_moving_counts_as_the_worst():

@@ -1,0 +1,332 @@
+"""Steps 4 and 5 of the discovery loop: candidates, cross-validation, verdict.
+
+:func:`candidates_step` proposes the candidate effects, screens each and
+refines the most promising by a local search (:func:`~.local_search.
+compass`); :func:`cross_validation_step` scores every candidate against the
+baseline on held-out failures and gives the verdict. Each returns a
+dataclass; :func:`~.diagnose.diagnose` chains them after steps 1 to 3.
+"""
+
+from dataclasses import dataclass
+
+from .calibration import counted_accuracy, grid_job
+from .candidates import (
+    ICR_VALUES,
+    N_VALUES,
+    SCREEN,
+    SCREEN_OFFSETS,
+    Family,
+    cross_validate,
+    make_folds,
+    propose_candidates,
+)
+from .local_search import compass, mark_runaway, screen_offsets, time_cap
+from .runs import add_partition
+from .terrain import DERIVED_UNITS
+
+__all__ = [
+    "CANDIDATE_DERIVED",
+    "MIN_REFINE",
+    "REPEATS",
+    "CandidatesStep",
+    "CrossValidationStep",
+    "candidates_step",
+    "cross_validation_step",
+    "verdict",
+]
+
+#: DEM-derived covariates that also get candidates (effect names allowed).
+CANDIDATE_DERIVED = {"twi": ("water_uptake",)}
+#: The best screened candidates that get the local search even when their
+#: screen points do not beat the calibrated baseline: the accuracy surface
+#: can fall by several points in one degree of i_cr (columns that stop on a
+#: footslope or run over it), so the baseline's best sits on a peak the two
+#: screen points of a candidate may both miss.
+MIN_REFINE = 2
+#: Random splits of the cross-validation over failures.
+REPEATS = 20
+
+
+@dataclass
+class CandidatesStep:
+    """Step 4: the candidates, screened and refined (:func:`candidates_step`)."""
+
+    candidates: list
+    screened: dict
+    refined: list
+    notes: list
+
+
+def _propose(area, found):
+    """Candidates on the area's covariates and the derived ones meant for them."""
+    cand_values = {k: v for k, v in found.values.items() if found.sources[k] == "area"}
+    cand_kinds = dict(found.kinds)
+    for name in CANDIDATE_DERIVED:
+        cand_values[name] = found.values[name]
+    return [
+        c
+        for c in propose_candidates(
+            found.emap,
+            cand_values,
+            cand_kinds,
+            found.signals,
+            labels=found.labels,
+            units={**DERIVED_UNITS, **area.covariate_units},
+        )
+        if found.sources.get(c.covariate) == "area"
+        or c.effect in CANDIDATE_DERIVED.get(c.covariate, ())
+    ]
+
+
+def candidates_step(
+    runner,
+    area,
+    base,
+    found,
+    clock,
+    *,
+    refine=None,
+    min_refine=MIN_REFINE,
+    refine_budget=16,
+):
+    """Step 4: propose the candidates, screen each at its middle strength, and
+    refine the most promising by a local search
+    (:func:`~.local_search.compass`) while the time budget lasts."""
+    notes = []
+    cands = _propose(area, found)
+    i0, j0 = base.point["index"]
+    # a candidate run whose flow is still moving long after the calibrated
+    # baseline's has come to rest is running away: it is stopped and left out
+    cap = time_cap(base.result)
+    screened = {}
+    jobs = []
+    # the screen leaves time for the local searches of ``min_refine``
+    # candidates, or is cut to its last points
+    keep = max(1, min_refine) * refine_budget
+    offsets = screen_offsets(clock.affordable(runner), len(cands), keep)
+    if offsets != SCREEN_OFFSETS:
+        notes.append(
+            f"time budget: every candidate screened at {len(offsets)} point(s) "
+            "((n, i_cr) grid steps against the effect: "
+            + ", ".join(f"({di}, {dj})" for di, dj in offsets)
+            + ")"
+        )
+    n_i, n_j = len(N_VALUES), len(ICR_VALUES)
+    for c in cands:
+        for di, dj in offsets:
+            i = min(max(i0 + di * c.lengthens, 0), n_i - 1)
+            j = min(max(j0 + dj * c.lengthens, 0), n_j - 1)
+            jobs.append((c, (SCREEN, i, j, c.variant)))
+    jobs = list({(c.label, idx): (c, idx) for c, idx in jobs}.values())
+    results = runner.run(
+        [grid_job(i, j, (c.spec(s, t),), cap) for c, (s, i, j, t) in jobs]
+    )
+    for (c, idx), res in zip(jobs, results, strict=True):
+        screened.setdefault(c.label, {})[idx] = mark_runaway(res, cap)
+    order = sorted(
+        cands,
+        key=lambda c: -max(counted_accuracy(r) for r in screened[c.label].values()),
+    )
+    # refine, best screened first, every candidate that beat the baseline in
+    # the screen and the best ``min_refine`` (at most ``refine``), each with
+    # the same budget, while the time budget lasts
+    base_acc = counted_accuracy(base.result)
+    promising = [
+        c
+        for k, c in enumerate(order)
+        if k < min_refine
+        or max(counted_accuracy(r) for r in screened[c.label].values()) > base_acc
+    ]
+    if refine is not None:
+        promising = promising[:refine]
+    refined = []
+    for c in promising:
+        left = clock.affordable(runner)
+        if left < 2:
+            notes.append(
+                f"time budget spent: {len(refined)} of {len(promising)} promising "
+                "candidates refined"
+            )
+            break
+        top = max(
+            screened[c.label], key=lambda p: counted_accuracy(screened[c.label][p])
+        )
+        screened[c.label].update(
+            compass(runner, c, top, min(refine_budget, left), screened[c.label], cap)
+        )
+        refined.append(c.label)
+    return CandidatesStep(cands, screened, refined, notes)
+
+
+@dataclass
+class CrossValidationStep:
+    """Step 5: every candidate cross-validated against the baseline, and the
+    verdict (:func:`cross_validation_step`)."""
+
+    records: list
+    verdict: dict
+    families: dict
+    folds: int
+    notes: list
+
+
+def cross_validation_step(
+    area, base, found, screen, *, folds=5, repeats=REPEATS, seed=0
+):
+    """Step 5: the candidates' families cross-validated over failures against
+    the baseline's, ranked (significant first, then by gain), and the verdict."""
+    notes = []
+    baseline, best_pt, base_res = base.family, base.point, base.result
+    for fam_results in [
+        baseline.results,
+        *[list(v.values()) for v in screen.screened.values()],
+    ]:
+        for res in fam_results:
+            add_partition(area, res)
+    failure_ids = [row["failure_id"] for row in base_res["partition"]]
+    units = [[k] for k in failure_ids]
+    records = []
+    families = {"baseline": baseline}
+    if len(units) < 2:
+        notes.append(
+            f"{len(failure_ids)} failure: cross-validation over failures is "
+            "impossible; candidate gains are in-sample only and none can be "
+            "significant"
+        )
+        split = None
+    else:
+        split = make_folds(units, folds, repeats=repeats, seed=seed)
+    base_acc = counted_accuracy(base_res)
+    for c in screen.candidates:
+        fam, runaways = _candidate_family(c, baseline, screen.screened[c.label])
+        families[c.label] = fam
+        nb = len(baseline.points)
+        if len(fam.points) == nb:  # every run of the candidate ran away
+            fam.add(
+                {
+                    "manning_n": best_pt["manning_n"],
+                    "critical_angle_deg": best_pt["critical_angle_deg"],
+                    "effects": [c.spec(SCREEN)],
+                    "settings": c.settings(SCREEN),
+                },
+                {**base_res, "accuracy_index": None, "partition": []},
+            )
+        # the candidate's own best (effect on); the CV family also holds the
+        # baseline's points (effect off)
+        k = nb + Family(c.label, fam.points[nb:], fam.results[nb:]).best()
+        own = fam.points[k]
+        rec = {
+            "effect": c.effect,
+            "covariates": [c.covariate],
+            "label": c.label_of(own["settings"]),
+            "spec": own["effects"][0],
+            "parameters": {
+                "manning_n": own["manning_n"],
+                "critical_angle_deg": own["critical_angle_deg"],
+                **{k: v for k, v in own["settings"].items() if k != "covariate"},
+            },
+            "accuracy_index": fam.results[k]["accuracy_index"],
+            "in_sample_gain": (
+                counted_accuracy(fam.results[k]) - base_acc
+                if fam.results[k]["accuracy_index"] is not None
+                else None
+            ),
+            "runaway_runs": runaways,
+            "why": c.why,
+            "runs": len(screen.screened[c.label]),
+            "refined": c.label in screen.refined,
+            "source": found.sources.get(c.covariate, "area"),
+        }
+        if split is not None:
+            rec.update(cross_validate(fam, baseline, failure_ids, split))
+        else:
+            rec.update(cv_gain=None, significant=False)
+        records.append(rec)
+    records.sort(
+        key=lambda r: (
+            not r["significant"],
+            -(
+                r["cv_gain"]
+                if r["cv_gain"] is not None
+                else (r["in_sample_gain"] or 0.0) - 1e3
+            ),
+        )
+    )
+    found_verdict = verdict(records, found.signals)
+    return CrossValidationStep(
+        records, found_verdict, families, len(split[0]) if split else 0, notes
+    )
+
+
+def _candidate_family(c, baseline, screened):
+    """The baseline's points and the candidate's runs that did not run away
+    (the family cross-validated), and how many ran away."""
+    fam = Family(c.label, list(baseline.points), list(baseline.results))
+    runaways = 0
+    for (s, i, j, t), res in sorted(screened.items()):
+        if res.get("runaway"):
+            runaways += 1
+            continue
+        fam.add(
+            {
+                "manning_n": N_VALUES[i],
+                "critical_angle_deg": ICR_VALUES[j],
+                "effects": [c.spec(s, t)],
+                "settings": c.settings(s, t),
+            },
+            res,
+        )
+    return fam, runaways
+
+
+def verdict(candidates, signals):
+    """The missing effect (a significant candidate) or an unexplained signal."""
+    sig = [c for c in candidates if c["significant"]]
+    strong = [s for s in signals if s["strong"]]
+    if sig:
+        top = sig[0]
+        explained = set(top["covariates"])
+        left = [s for s in strong if s["covariate"] not in explained]
+        return {
+            "missing_effect": top["effect"],
+            "covariate": top["covariates"][0],
+            "spec": top["spec"],
+            "cv_gain": top["cv_gain"],
+            "text": (
+                f"{top['effect']} on {top['covariates'][0]} helps on failures it "
+                f"was not fitted to: +{top['cv_gain']:.1f} accuracy points "
+                "cross-validated over failures"
+            ),
+            "unexplained_signals": [s["covariate"] for s in left],
+        }
+    # no candidate: a strong signal is a cue to write a new effect
+    helped = {c["covariates"][0] for c in candidates if (c["cv_gain"] or 0) > 0}
+    for s in strong:
+        if s["covariate"] in ("volume",):
+            continue
+        return {
+            "missing_effect": None,
+            "covariate": s["covariate"],
+            "spec": None,
+            "cv_gain": None,
+            "text": (
+                f"no built-in effect explains a strong signal on {s['covariate']}: "
+                f"{s['direction']} (effect size {s['effect_size']:+.2f}, "
+                f"{s['statistic']}); write an effect that acts on it"
+                + (
+                    " (a built-in on it helped a little, not significantly)"
+                    if s["covariate"] in helped
+                    else ""
+                )
+            ),
+            "unexplained_signals": [x["covariate"] for x in strong],
+        }
+    return {
+        "missing_effect": None,
+        "covariate": None,
+        "spec": None,
+        "cv_gain": None,
+        "text": "nothing found: no candidate helps on held-out failures and no "
+        "covariate signal stands out from what a mis-set n or i_cr produces",
+        "unexplained_signals": [],
+    }

@@ -1,0 +1,170 @@
+"""The candidates' local search and the time budget of the discovery loop.
+
+:func:`compass` is step 4's local search of a candidate (a hill climb,
+:func:`~landlab_dipm.study_search.hill_climb`, over strength, i_cr and the
+wet threshold); :func:`time_cap` and :func:`mark_runaway` stop the runs that
+run away; :class:`Clock` and :func:`screen_offsets` fit the screen and the
+searches into a time budget.
+"""
+
+import math
+import time
+
+from ..study_search import grid_neighbours, hill_climb
+from .calibration import counted_accuracy, grid_job
+from .candidates import ICR_VALUES, N_VALUES, SCREEN_OFFSETS
+
+__all__ = [
+    "CANDIDATE_RUN_COST",
+    "Clock",
+    "MIN_CAP_S",
+    "RUNAWAY_FACTOR",
+    "compass",
+    "mark_runaway",
+    "screen_offsets",
+    "time_cap",
+]
+
+
+def _steps(p, q):
+    """Grid steps between two index tuples (L1 distance)."""
+    return sum(abs(a - b) for a, b in zip(p, q, strict=True))
+
+
+def compass(runner, cand, start, budget, known=None, max_time=None):
+    """Local search over (strength, i_cr[, variant]) indices from ``start``
+    (n fixed).
+
+    Points are ``(strength, n, i_cr, variant)`` indices. Each round polls the
+    8 neighbours of the best point in the (strength, i_cr) plane, diagonals
+    included: a stronger effect needs a higher i_cr to keep the runout of the
+    failures it does not touch, so the ridge of good fits runs diagonally.
+    A candidate with variants of a setting (the wet threshold of a
+    continuous covariate, :attr:`~.candidates.Candidate.variants`) is also
+    polled one variant either side. It moves to the best of them if that is
+    better and stops when none is or ``budget`` runs are spent. ``known``
+    points (already run) are not run again nor counted. Returns ``{index:
+    result}`` of every point it ran or knew.
+    """
+    shape = (len(cand.levels), len(N_VALUES), len(ICR_VALUES), len(cand.variants))
+
+    def job(idx):
+        s, i, j, t = idx
+        return grid_job(i, j, (cand.spec(s, t),), max_time)
+
+    seen = dict(known or {})
+    spent = 0
+
+    def run(points):
+        nonlocal spent
+        new = [p for p in dict.fromkeys(points) if p not in seen]
+        new = new[: max(0, budget - spent)]
+        spent += len(new)
+        for p, res in zip(new, runner.run([job(p) for p in new]), strict=True):
+            seen[p] = mark_runaway(res, max_time)
+
+    def neighbours(here):
+        polls = grid_neighbours(here, shape, dims=(0, 2), diagonal=True)
+        polls += grid_neighbours(here, shape, dims=(3,))
+        # the axis moves first, so that a cut budget keeps them
+        return sorted(polls, key=lambda q: _steps(q, here))
+
+    def better(here, polls):
+        top = max(seen, key=lambda p: counted_accuracy(seen[p]))
+        return (
+            top if counted_accuracy(seen[top]) > counted_accuracy(seen[here]) else here
+        )
+
+    run([start])
+    hill_climb(
+        start,
+        neighbours=neighbours,
+        seen=seen,
+        run=run,
+        pick=better,
+        stop=lambda: spent >= budget,
+    )
+    return seen
+
+
+#: A candidate run stops at this multiple of the calibrated baseline's
+#: simulated time (at least :data:`MIN_CAP_S`); still moving then, it is a
+#: runaway, left out of its family.
+RUNAWAY_FACTOR = 3.0
+MIN_CAP_S = 600.0
+
+
+def time_cap(base_result):
+    from ..workflow import MODEL_PARAMETERS
+
+    full = float(
+        base_result["parameters"].get("max_time", MODEL_PARAMETERS["max_time"])
+    )
+    cap = max(MIN_CAP_S, RUNAWAY_FACTOR * float(base_result["simulated_time_s"]))
+    cap = 10.0 * math.ceil(cap / 10.0)
+    return None if cap >= full else cap
+
+
+def mark_runaway(result, cap):
+    """Flag a capped run that had not come to rest (once, in place)."""
+    if cap is not None and not result.get("at_rest", True):
+        result["runaway"] = True
+    return result
+
+
+#: Cost of a candidate run in baseline runs, for the time budget's screen:
+#: effects that lengthen the runouts run longer than the baseline runs the
+#: clock has measured so far. On horonai (8.5 min) a screen at three points
+#: sized at the baseline's run time left 13 runs of the 32 it meant to keep
+#: for the local searches (50 runs in all), so candidate runs cost about 1.5
+#: baseline runs there; 2 leaves a margin.
+CANDIDATE_RUN_COST = 2.0
+
+
+def screen_offsets(affordable, n_candidates, keep, offsets=SCREEN_OFFSETS):
+    """The screen points that fit in ``affordable`` baseline runs.
+
+    Every candidate is screened at every point of ``offsets`` (nearest the
+    baseline first) when that and ``keep`` runs for the local searches fit,
+    at :data:`CANDIDATE_RUN_COST` baseline runs each; otherwise the nearest
+    points are dropped, down to the last one.
+
+    Examples
+    --------
+    >>> screen_offsets(10**9, 8, 32) == SCREEN_OFFSETS
+    True
+    >>> screen_offsets(100, 8, 32)  # 2 x (2 x 8 + 32) = 96 fits
+    ((4, 0), (0, 4))
+    >>> screen_offsets(0, 8, 32)
+    ((0, 4),)
+    """
+    offsets = tuple(offsets)
+    while len(offsets) > 1 and affordable < CANDIDATE_RUN_COST * (
+        len(offsets) * n_candidates + keep
+    ):
+        offsets = offsets[1:]
+    return offsets
+
+
+class Clock:
+    """How many more runs fit in the time budget."""
+
+    def __init__(self, t0, minutes, workers):
+        self.deadline = None if minutes is None else t0 + 60.0 * float(minutes)
+        self.workers = max(1, int(workers))
+
+    def affordable(self, runner):
+        """Runs that still fit: the time left over the mean run time, the
+        larger of all computed runs' and the last 8 (the later runs sit near
+        the calibrated point, where the candidates run, and take longer than
+        the coarse grid's)."""
+        if self.deadline is None:
+            return 10**9
+        left = self.deadline - time.perf_counter()
+        if runner.ran == 0:
+            return 10**9 if left > 0 else 0
+        mean = runner.run_seconds / runner.ran
+        recent = runner.run_times[-8:]
+        if recent:
+            mean = max(mean, sum(recent) / len(recent))
+        return max(0, int(left * self.workers / max(mean, 1e-3)))
