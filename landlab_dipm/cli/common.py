@@ -3,7 +3,12 @@ the flags of the model parameters (from :mod:`landlab_dipm.parameters`)."""
 
 import argparse
 
-__all__ = ["add_parameter_options", "command_parser", "parameter_flags"]
+__all__ = [
+    "add_allow_outside",
+    "add_parameter_options",
+    "command_parser",
+    "parameter_flags",
+]
 
 
 def command_parser(prog, doc, *, epilog=True, parser_class=argparse.ArgumentParser):
@@ -86,3 +91,12 @@ def parameter_flags(names):
     from ..parameters import MODEL, flag
 
     return tuple(s for n in names for s in (flag(n), *MODEL[n].aliases))
+
+
+def add_allow_outside(ap):
+    """``--allow-outside``: the option every command that reads an area has."""
+    ap.add_argument(
+        "--allow-outside",
+        action="store_true",
+        help="let area.toml name files outside the area folder",
+    )

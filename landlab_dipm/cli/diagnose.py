@@ -21,7 +21,7 @@ import sys
 from contextlib import ExitStack
 from pathlib import Path
 
-from .common import add_parameter_options, command_parser
+from .common import add_allow_outside, add_parameter_options, command_parser
 
 PROG = "diagnose_area.py"
 
@@ -57,11 +57,7 @@ def add_common(ap):
         metavar="DIR",
         help="run cache (default outputs/<area>/cache/diagnostics)",
     )
-    ap.add_argument(
-        "--allow-outside",
-        action="store_true",
-        help="let area.toml name files outside the area folder",
-    )
+    add_allow_outside(ap)
     add_parameter_options(ap, FIXED_PARAMETERS, help=_fixed_help)
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
     from .messages import add_output_options

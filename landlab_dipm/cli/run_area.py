@@ -16,7 +16,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .common import add_parameter_options, command_parser
+from .common import add_allow_outside, add_parameter_options, command_parser
 
 PROG = "run_area.py"
 
@@ -54,11 +54,7 @@ def parse_args(argv, prog=PROG):
     ap.add_argument(
         "--out", type=Path, default=None, help="output folder (default outputs/<area>)"
     )
-    ap.add_argument(
-        "--allow-outside",
-        action="store_true",
-        help="let area.toml name files outside the area folder",
-    )
+    add_allow_outside(ap)
     ap.add_argument(
         "--tracks",
         choices=("all", "decimated", "none"),

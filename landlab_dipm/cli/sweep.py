@@ -40,7 +40,12 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ..parameters import flag
-from .common import add_parameter_options, command_parser, parameter_flags
+from .common import (
+    add_allow_outside,
+    add_parameter_options,
+    command_parser,
+    parameter_flags,
+)
 
 PROG = "sweep_area.py"
 
@@ -154,11 +159,7 @@ def parse_args(argv, prog=PROG):
         action="store_true",
         help="write the best run's full output folder to <out>/<area>/best/",
     )
-    ap.add_argument(
-        "--allow-outside",
-        action="store_true",
-        help="let area.toml name files outside the area folder",
-    )
+    add_allow_outside(ap)
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     from .messages import add_output_options
 
