@@ -84,7 +84,7 @@ def test_reproduce_refuses_changed_inputs(tiny_area, tmp_path):
 
 
 def test_failure_mid_write_leaves_previous_outputs(tiny_area, tmp_path, monkeypatch):
-    import landlab_dipm.workflow as wf
+    import landlab_dipm.run_outputs as wf  # the outputs' writer
 
     out = tmp_path / "out"
     run_area(tiny_area, out_dir=out)

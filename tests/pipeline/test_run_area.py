@@ -195,7 +195,7 @@ def test_cli_bad_input_one_line_and_nothing_written(tmp_path, args, fragment):
 def test_failed_run_keeps_previous_outputs(tmp_path, monkeypatch):
     from conftest import write_area
 
-    import landlab_dipm.workflow as wf
+    import landlab_dipm.run_outputs as wf  # the outputs' writer
 
     area = write_area(tmp_path / "a")
     out = tmp_path / "o"
