@@ -3,10 +3,15 @@ the error falling once it is added.
 
 - :mod:`.terrain`: DEM-derived covariates (slope, curvature, drainage area,
   wetness index, distance to channel);
-- :mod:`.runs`: detailed runs (per-failure scores, masks), cached, on Dask;
+- :mod:`.runs`: detailed runs (per-failure scores, masks), cached, on Dask,
+  through the run engine (:mod:`landlab_dipm.engine`);
 - :mod:`.signals`: errors set against every covariate;
+- :mod:`.error_maps`: error maps of runs, their nulls, the covariates;
 - :mod:`.candidates`: candidate effects and cross-validation over failures;
-- :mod:`.diagnose`: the whole diagnosis (:func:`diagnose`);
+- :mod:`.calibration`: the ``(n, i_cr)`` calibration (step 1, and compare);
+- :mod:`.local_search`: the candidates' local search and the time budget;
+- :mod:`.candidate_steps`: steps 4 and 5 (screen, refine, cross-validate);
+- :mod:`.diagnose`: the whole diagnosis (:func:`diagnose`), its steps;
 - :mod:`.compare`: baseline against extended model (:func:`compare`);
 - :mod:`.report`: Markdown, PNG and JSON reports.
 
