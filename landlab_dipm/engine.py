@@ -10,7 +10,7 @@ Sweeps (:mod:`landlab_dipm.study`), the discovery loop and the comparison
   scores, the simulated nodes and the footprints, with the DEM-derived
   covariates an effect asks for). It writes nothing and gives the same result
   wherever it runs, so it can be shipped to a ``dask.distributed`` worker.
-- :class:`Executor` runs many :class:`Job` s: those found in their run cache
+- :class:`Executor` runs many jobs (:class:`Job`): those found in their run cache
   (:class:`~landlab_dipm.study_cache.RunCache`) first, then each distinct key
   once, in this process or on a Dask client, storing every result as it
   arrives; when the consumer stops early or a run fails, the runs still
