@@ -6,7 +6,7 @@ Saved like every figure (:mod:`landlab_dipm.figures`); importable from
 
 import numpy as np
 
-from landlab_dipm.figures import _new_figure, _save
+from landlab_dipm.figures import _new_figure, save_figure
 
 __all__ = ["plot_interaction_curve", "plot_heatmap"]
 
@@ -67,7 +67,7 @@ def plot_interaction_curve(path, d_ratio, pair_total, theory):
     ax.set_ylabel(r"non-dimensional force $f/(K_0 h_0/d_0)$")
     ax.grid(alpha=0.3)
     ax.legend()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _cell_edges(values, name):
@@ -216,4 +216,4 @@ def plot_heatmap(
     ax.set_ylabel(ylabel)
     if title:
         ax.set_title(title)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -16,7 +16,7 @@ def _new_figure(figsize):
     return fig
 
 
-def _save(fig, path, dpi=150):
+def save_figure(fig, path, dpi=150):
     """Save ``fig`` to ``path`` through a temporary file in the same folder."""
     path = Path(path)
     folder = path.parent

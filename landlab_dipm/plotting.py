@@ -23,13 +23,14 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from landlab_dipm.charts import plot_heatmap, plot_interaction_curve
-from landlab_dipm.figures import _new_figure, _save
+from landlab_dipm.figures import _new_figure, save_figure
 from landlab_dipm.gradient import axis_gradient
 from landlab_dipm.map_furniture import add_map_furniture
 from landlab_dipm.scoring import ERROR_CLASSES
 
 __all__ = [
     "hillshade",
+    "save_figure",
     "plot_runout_map",
     "plot_error_classes",
     "plot_interaction_curve",
@@ -303,7 +304,7 @@ def plot_runout_map(
     ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.85)
     _text_box(ax, _format_text(extra_text))
     add_map_furniture(ax, (left, right, bottom, top), crs)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_error_classes(
@@ -368,4 +369,4 @@ def plot_error_classes(
     ]
     ax.legend(handles=handles, loc="lower right", fontsize=8, framealpha=0.85)
     add_map_furniture(ax, _extent(grid_geometry), crs)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .ensemble import DEFAULT_SEED, EnsembleDesign, parse_ensemble
-from .scoring import _jsonable
+from .scoring import jsonable
 
 __all__ = [
     "DEFAULT_SEED",
@@ -219,11 +219,11 @@ def write_probability(folder, area, members, *, design=None):
         write_probability_qml(folder / f"{stem}.qml")
         files += [f"{stem}.tif", f"{stem}.qml"]
         if observed is not None:
-            scores[name] = _jsonable(float(auroc(maps[name], observed, valid=valid)))
+            scores[name] = jsonable(float(auroc(maps[name], observed, valid=valid)))
     reach = maps["reached"]
     roc = None
     if observed is not None:
-        roc = [[_jsonable(v) for v in r] for r in roc_points(reach, observed, valid)]
+        roc = [[jsonable(v) for v in r] for r in roc_points(reach, observed, valid)]
     summary = {
         "area": area.name,
         "runs": len(members),

@@ -34,7 +34,7 @@ from .table import (
     error_classes,
     score_summary,
 )
-from .values import _jsonable, accuracy_index  # noqa: F401 (_jsonable: reports)
+from .values import accuracy_index, jsonable
 
 __all__ = [
     "ERROR_CLASSES",
@@ -42,6 +42,7 @@ __all__ = [
     "PEER_SCORES",
     "Confusion",
     "accuracy_index",
+    "jsonable",
     "confusion",
     "error_classes",
     "runout_length",

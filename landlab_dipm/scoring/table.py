@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .values import _jsonable, _masks, _none_if_nan, _ratio, accuracy_index
+from .values import _masks, _none_if_nan, _ratio, accuracy_index, jsonable
 
 __all__ = [
     "ERROR_CLASSES",
@@ -279,12 +279,12 @@ def score_summary(confusion, per_failure, parameters, area_name):
     table = confusion.as_dict()
     return {
         "area": str(area_name),
-        "parameters": _jsonable(dict(parameters)),
+        "parameters": jsonable(dict(parameters)),
         "confusion": {k: table[k] for k in ("tp", "fp", "fn", "tn")},
         **{
             k: table[k]
             for k in ("accuracy_index", "precision", "recall", "f1", "kappa")
         },
         **{k: table[k] for k in PEER_SCORES},
-        "per_failure": _jsonable(list(per_failure)),
+        "per_failure": jsonable(list(per_failure)),
     }

@@ -38,14 +38,14 @@ def _none_if_nan(value):
     return None if isinstance(value, float) and math.isnan(value) else value
 
 
-def _jsonable(value):
+def jsonable(value):
     """Plain Python copy of ``value`` (numpy scalars unwrapped, NaN -> None)."""
     if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
+        return [jsonable(v) for v in value]
     if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
+        return jsonable(value.tolist())
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
