@@ -18,16 +18,12 @@ One step of length ``dt`` for the active columns:
    along ``e_ji``; divided by the mass ``rho V_i`` it is an acceleration;
 4. bed-parallel gravity ``-g grad z / sqrt(1 + |grad z|^2)``, with ``grad z``
    the bilinear interpolation of the node gradient (central differences,
-   one-sided at the grid edges) at the midpoint of the move, predicted with
-   the horizontal velocity at the start;
-5. trial velocity ``v* = v + dt (a_g + a_int)``, then the
+   one-sided at the grid edges);
+5. semi-implicit Euler: trial velocity ``v* = v + dt (a_g + a_int)``, then the
    implicit bed friction of eq. 4 on the speed: ``s = |v*| - dt g cos(theta)
    tan(i_cr) |v*|^m``; ``u = 0`` if ``s <= 0``, else ``u`` solves
    ``u + dt g n^2 h^(-4/3) u^2 = s`` (``h`` floored at ``h_min``), taken along
-   ``v*``; then ``x += dt w``, ``w`` the mean of the horizontal velocity
-   before and after gravity and friction plus the pair push's change of
-   velocity (trapezoidal for gravity and friction, symplectic Euler for the
-   pair springs);
+   ``v*``; then ``x += dt v``;
 6. a column outside the node extent, or on ground with a NaN gradient, leaves
    the flow (it keeps its last state and is no longer active).
 
@@ -200,18 +196,6 @@ def reference_step(
     on_bed = np.isfinite(gx) & np.isfinite(gy)
     gx = np.where(on_bed, gx, 0.0)
     gy = np.where(on_bed, gy, 0.0)
-    # the bed at the midpoint of the move, predicted with the horizontal
-    # velocity at the start (the start's bed where the midpoint has none)
-    s_old = np.hypot(vx, vy)
-    e_g = np.where(
-        s_old > 0, (vx * gx + vy * gy) / np.where(s_old > 0, s_old, 1.0), 0.0
-    )
-    half = 0.5 * dt / np.sqrt(1.0 + e_g**2)
-    gxm = bilinear(grad[0], x + half * vx, y + half * vy, geom)
-    gym = bilinear(grad[1], x + half * vx, y + half * vy, geom)
-    mid = on_bed & (s_old > 0) & np.isfinite(gxm) & np.isfinite(gym)
-    gx = np.where(mid, gxm, gx)
-    gy = np.where(mid, gym, gy)
     # Along-bed formulation (docs/theory.md, "Formulation"): (vx, vy) is the
     # along-bed velocity; its horizontal part has the same heading e and the
     # magnitude S / sqrt(1 + (e . G)^2).
@@ -247,17 +231,8 @@ def reference_step(
     to_bed = np.where(uh > 0, speed / np.where(uh > 0, uh, 1.0), 0.0)
     vx_new = ux * to_bed
     vy_new = uy * to_bed
-    # the move: gravity and friction by the trapezoidal rule (mean of the
-    # horizontal velocity before and after them), the pair push by
-    # symplectic Euler (its velocity after the step)
-    gdx = -gravity * gx / g2
-    gdy = -gravity * gy / g2
-    px = ax - gx * (gx * ax + gy * ay) / g2
-    py = ay - gy * (gx * ax + gy * ay) / g2
-    wx = 0.5 * (vx * horiz + scale * (vx * horiz + dt * gdx)) + scale * dt * px
-    wy = 0.5 * (vy * horiz + scale * (vy * horiz + dt * gdy)) + scale * dt * py
-    nx = x + dt * wx
-    ny = y + dt * wy
+    nx = x + dt * ux
+    ny = y + dt * uy
     x0, y0, dx, nrows, ncols = geom
     inside = (
         (nx >= x0)

@@ -5,30 +5,14 @@ velocity ``(vx, vy)`` of a column has the heading of its horizontal motion and
 the magnitude of its speed along the bed, ``S``. Per particle and step:
 
 1. the horizontal velocity ``u = (vx, vy) / sqrt(1 + (e . G)^2)`` (``e`` the
-   unit heading, ``G`` the bed gradient at the midpoint of the move,
-   predicted as ``x + dt u / 2`` with ``u`` from the gradient at the column;
-   every bed quantity of the step below uses this ``G``);
+   unit heading, ``G`` the bed gradient at the column);
 2. the trial velocity ``u* = u + dt M^-1 (F_int - g G)`` with the inverse bed
    metric ``M^-1`` (:mod:`.gravity`): bed-parallel gravity and the pair
    interaction ``F_int`` (:mod:`.interaction`);
 3. bed friction (:mod:`.bed_friction`) applied implicitly to the along-bed
    trial speed ``S* = sqrt(|u*|^2 + (u* . G)^2)``, giving ``S'``;
-4. the stored velocity becomes the heading of ``u*`` with magnitude ``S'``;
-   the position moves by ``dt w`` with, for ``f = S'/S*`` and the parts
-   ``u* = u + dt a_g + dt a_p`` (gravity ``a_g``, pair push ``a_p`` through
-   ``M^-1``), ``w = (u + f (u + dt a_g)) / 2 + f dt a_p``.
-
-The move of step 4 integrates gravity and friction by the trapezoidal rule
-(the mean of the horizontal velocities before and after them: exact for a
-constant acceleration), with the bed sampled at the midpoint of the move (the
-drop over the move is then exact for a bed curved to second order, where the
-bed at the start makes an error of ``z'' dx^2 / 2`` per step): together the
-energy line is held to second order in ``dt``. The pair push is integrated
-by symplectic Euler (the velocity after it: the
-pair springs of eq. 3 then neither gain nor lose energy from the time
-integration, where the trapezoidal rule with an explicit force would make
-them grow). A column held by the yield stress (``f = 0``) from rest does not
-move.
+4. ``x += dt u* S'/S*``; the stored velocity becomes the heading of ``u*``
+   with magnitude ``S'``.
 
 Because the along-bed speed is what is stored, it carries through a change of
 slope unchanged (no curvature term): the work of the yield stress over an
@@ -127,24 +111,11 @@ def _advance(
                 status[i] = STATUS_NODATA
                 node[i] = -1
             continue
-        # 0. the bed at the midpoint of the move, predicted with the
-        # horizontal velocity at the start (the bed at the start where the
-        # midpoint has no elevation or lies off the grid)
+        agx, agy, cos_t = bed_gravity(gx, gy, gravity)
+        # 1. horizontal velocity from the stored along-bed velocity
         sx = vx[i]
         sy = vy[i]
         s0 = math.sqrt(sx * sx + sy * sy)
-        if s0 > 0.0:
-            eg = (sx * gx + sy * gy) / s0
-            f = 0.5 * dt / math.sqrt(1.0 + eg * eg)
-            xm = x[i] + f * sx
-            ym = y[i] + f * sy
-            gxm = bilinear_at(grad_x, x0, y0, dx, nrows, ncols, xm, ym)
-            gym = bilinear_at(grad_y, x0, y0, dx, nrows, ncols, xm, ym)
-            if not (math.isnan(gxm) or math.isnan(gym)):
-                gx = gxm
-                gy = gym
-        agx, agy, cos_t = bed_gravity(gx, gy, gravity)
-        # 1. horizontal velocity from the stored along-bed velocity
         if s0 > 0.0:
             eg = (sx * gx + sy * gy) / s0
             f = 1.0 / math.sqrt(1.0 + eg * eg)
@@ -160,25 +131,19 @@ def _advance(
         uh = math.sqrt(ux * ux + uy * uy)
         new_vx = 0.0
         new_vy = 0.0
-        scale = 0.0
         if uh > 0.0:
             uz = ux * gx + uy * gy
             s_trial = math.sqrt(uh * uh + uz * uz)
             s_new = friction_speed(
                 s_trial, max(h[i], h_min), n[i], tan_icr[i], cos_t, dt, m, gravity
             )
-            scale = s_new / s_trial
-            ux *= scale
-            uy *= scale
+            ux *= s_new / s_trial
+            uy *= s_new / s_trial
             new_vx = ux * s_trial / uh
             new_vy = uy * s_trial / uh
-        # 4. move, unless the step ends on no-data ground behind a wall:
-        # gravity and friction by the trapezoidal rule, the pair push by
-        # symplectic Euler (see the module docstring)
-        wx = 0.5 * (sx + scale * (sx + dt * agx)) + scale * dt * (fx - gx * gf)
-        wy = 0.5 * (sy + scale * (sy + dt * agy)) + scale * dt * (fy - gy * gf)
-        xi = x[i] + dt * wx
-        yi = y[i] + dt * wy
+        # 4. move, unless the step ends on no-data ground behind a wall
+        xi = x[i] + dt * ux
+        yi = y[i] + dt * uy
         code = STATUS_OK
         if not (math.isfinite(xi) and math.isfinite(yi)):
             code = STATUS_NONFINITE  # the state is kept for the report
@@ -311,8 +276,8 @@ def advance(
     ...     grid_geometry=(0.0, 0.0, 1.0, 3, 3), dt=0.1, gravity=10.0)
     >>> round(float(vx[0]), 6), int(status[0])
     (0.707107, 0)
-    >>> round(float(x[0] - 0.5), 6)  # dt (0 + 0.707107 cos(45 deg)) / 2
-    0.025
+    >>> round(float(x[0] - 0.5), 6)  # dt * 0.707107 * cos(45 deg)
+    0.05
     """
     npart = x.shape[0]
     if node is None:

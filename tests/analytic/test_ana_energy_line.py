@@ -21,18 +21,13 @@ Norms: AvaFrame's four indicators (``getEnergyInfo``): runout errors in
 ``|z0 - z - mu s - v**2/(2 g)|``.
 
 Tolerance. The formulation conserves speed through changes of slope, so the
-only error is the time integration's. The move integrates gravity and
-friction by the trapezoidal rule with the bed sampled at the move's
-midpoint (kernels/motion.py): the work of gravity and of the yield stress
-over a step is then exact on a plane, on flat ground and on a bed curved to
-second order (the parabolic bend), to O(dx**3) per step, and the step in
-which a column comes to rest overshoots by at most ``a dt**2 / 2``. The
-reach error is therefore second order in ``dt``: halving the step divides
-it by about 4 (first order: 2), which the second test checks (by at least
-2.5; measured 3.8 and 3.2). The first test keeps the loose bound that holds
-for any consistent first-order scheme, ``|runout_s_error| <= 2 courant d0`` (0.2 m with
-AvaFrame's step, ``courant d0 = 0.1 m``: half a step's travel at the peak
-speed in each of the two phases), ``|runout_z_error| <= tan(30) *`` that
+only error is the first-order (semi-implicit Euler) time integration: per
+step of length ``dt`` a column's kinetic energy falls behind its travel by
+``a**2 dt**2 / 2`` (``a`` its along-bed acceleration). Summed, a run that
+accelerates for ``T1`` and stops over ``T2`` ends short by about half a
+step's travel at the peak speed in each phase; a step's travel is at most
+``courant d0``. So ``|runout_s_error| <= 2 courant d0`` (0.2 m with
+AvaFrame's step, ``courant d0 = 0.1 m``), ``|runout_z_error| <= tan(30) *`` that
 (0 here: the end is on flat ground), the angle error the corresponding
 ``atan`` change, and the velocity-altitude errors at most ``(tan(30) + mu)
 2 courant d0`` (the altitude equivalent of that travel). The release is a
@@ -41,7 +36,7 @@ slab of constant thickness: the volume weights are equal.
 
 import math
 
-from dipm_cases import D0, ENERGY_LINE, matched_courant, run_energy_line
+from dipm_cases import ENERGY_LINE, run_energy_line
 
 
 def test_energy_line_reach_and_speed():
@@ -60,16 +55,3 @@ def test_energy_line_reach_and_speed():
     assert abs(res["runout_angle_error"]) <= angle_bound
     assert res["rmse_velocity_altitude"] <= altitude_bound
     assert res["max_column_velocity_altitude_error"] <= altitude_bound
-
-
-def test_energy_line_reach_error_is_second_order_in_dt():
-    # Halving the step twice from AvaFrame's: a second-order scheme divides
-    # the reach error by about 4 each time; at least 2.5 is asked for (a
-    # first-order one gives 2). The errors are measured against the alpha
-    # line of each run's own release (the same release in all three).
-    base = matched_courant(0.02, D0)
-    errors = [
-        abs(run_energy_line(courant=base * f)["runout_s_error"])
-        for f in (1.0, 0.5, 0.25)
-    ]
-    assert errors[0] >= 2.5 * errors[1] and errors[1] >= 2.5 * errors[2], errors

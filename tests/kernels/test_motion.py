@@ -30,9 +30,8 @@ def test_bed_gravity_is_the_horizontal_part_of_g_sin_theta_along_the_bed():
 
 def test_along_bed_speed_gains_g_sin_theta_dt_on_a_plane():
     # Frictionless, from rest, one step on a 30 deg plane: the stored
-    # (along-bed) speed is dt g sin(theta); under the constant horizontal
-    # acceleration g sin(theta) cos(theta) the column moves half of dt**2
-    # times it (the trapezoidal rule is exact for a constant acceleration).
+    # (along-bed) speed is dt g sin(theta), the column moves dt times its
+    # horizontal speed dt g sin(theta) cos(theta).
     r = math.radians(30.0)
     grad = _plane(sx=-math.tan(r))
     x, y, vx, vy = (np.array([v]) for v in (2.0, 2.0, 0.0, 0.0))
@@ -43,29 +42,7 @@ def test_along_bed_speed_gains_g_sin_theta_dt_on_a_plane():
         grid_geometry=(0.0, 0.0, 1.0, 5, 5), dt=0.01, gravity=G,
     )  # fmt: skip
     assert vx[0] == pytest.approx(0.01 * G * math.sin(r), rel=1e-9)
-    exact = 0.5 * 1e-4 * G * math.sin(r) * math.cos(r)
-    assert x[0] - 2.0 == pytest.approx(exact, rel=1e-9)
-
-
-@pytest.mark.parametrize("steps", [1, 4, 16])
-def test_constant_deceleration_stops_where_the_closed_form_says(steps):
-    # On flat ground with yield only, a column at v0 decelerates at
-    # a = g tan(i_cr) and stops after v0**2 / (2 a), in whatever number of
-    # steps the time T = v0 / a is cut into (the step ends exactly at rest).
-    v0, tan_icr = 4.0, math.tan(math.radians(20.0))
-    a = G * tan_icr
-    dt = v0 / a / steps
-    x, y, vx, vy = (np.array([v]) for v in (1.0, 2.0, v0, 0.0))
-    one = np.ones(1)
-    flat = (np.zeros(25), np.zeros(25))
-    for _ in range(steps + 2):
-        advance(
-            x, y, vx, vy, accel=(0 * one, 0 * one), h=one, n=1e-12 * one,
-            tan_icr=tan_icr * one, active=np.ones(1, bool), bed_gradient=flat,
-            grid_geometry=(0.0, 0.0, 1.0, 5, 5), dt=dt, gravity=G,
-        )  # fmt: skip
-    assert vx[0] == 0.0
-    assert x[0] - 1.0 == pytest.approx(v0**2 / (2 * a), rel=1e-6)
+    assert x[0] - 2.0 == pytest.approx(1e-4 * G * math.sin(r) * math.cos(r), rel=1e-9)
 
 
 def test_speed_along_the_bed_carries_through_a_change_of_slope():
