@@ -11,19 +11,20 @@ halved).
 
 The parameters are fixed in advance: the paper's averages (n 0.1, i_cr 6 deg)
 and the calibrated point of the real case (n 0.2, i_cr 11 deg, the point the
-physics issue measured). Measured at 9b84d9b (the cover rule; areas in cells
+physics issue measured). Measured at c4ed9e2 (the cover rule; areas in cells
 at dx/2, dx/3, dx/4):
 
-- mtsthelens_2021, n 0.2, i_cr 11: 185, 184, 186 (1.1 %); 54.9, 54.0, 54.7 %
-- mtsthelens_2021, n 0.1, i_cr 6: 401, 372, 357 (12.3 %); 45.7, 47.9, 47.8 %
-- tomisato, n 0.1, i_cr 6: 3150, 3129, 3107 (1.4 %); 60.3, 60.0, 59.5 %
+- mtsthelens_2021, n 0.2, i_cr 11: 188, 187, 185 (1.6 %); 54.9, 55.1, 54.9 %
+- mtsthelens_2021, n 0.1, i_cr 6: 406, 370, 353 (15.0 %); 45.2, 48.1, 48.3 %
+- tomisato, n 0.1, i_cr 6: 3150, 3129, 3107 (1.4 %); 60.3, 60.0, 59.5 % (at 9b84d9b,
+  with the second-order move that c4ed9e2 reverted)
 
 (With the volume-average rule before it: 317, 323, 320; 579, 577, 560, 3.4 %;
 4253, 4378, 4411, 3.7 %.) At the paper's defaults mtsthelens runs far beyond
 its track as a thin sheet that breaks into columns farther apart than
 ``d_lim``: each then reads its own kernel height and covers a square of at
 most ``d_lim`` a side, which is larger at coarser spacing, so the coarsest
-spacing counts the most cells (dx/2 -> dx/3: -29 cells, dx/3 -> dx/4: -15).
+spacing counts the most cells (dx/2 -> dx/3: -36 cells, dx/3 -> dx/4: -17).
 That case misses both tolerances and is a strict known failure.
 """
 
@@ -65,7 +66,7 @@ CASES = [
         id="mtsthelens-paper-defaults",
         marks=pytest.mark.xfail(
             strict=True,
-            reason="area 12.3 % and accuracy 2.2 points apart (thin sheet), docstring",
+            reason="area 15 % and accuracy 3.2 points apart (thin sheet), docstring",
         ),
     ),
     pytest.param(
