@@ -16,8 +16,7 @@ at dx/2, dx/3, dx/4):
 
 - mtsthelens_2021, n 0.2, i_cr 11: 188, 187, 185 (1.6 %); 54.9, 55.1, 54.9 %
 - mtsthelens_2021, n 0.1, i_cr 6: 406, 370, 353 (15.0 %); 45.2, 48.1, 48.3 %
-- tomisato, n 0.1, i_cr 6: 3150, 3129, 3107 (1.4 %); 60.3, 60.0, 59.5 % (at 9b84d9b,
-  with the second-order move that c4ed9e2 reverted)
+- tomisato, n 0.1, i_cr 6: 3124, 3109, 3098 (0.8 %); 59.9, 59.6, 59.4 %
 
 (With the volume-average rule before it: 317, 323, 320; 579, 577, 560, 3.4 %;
 4253, 4378, 4411, 3.7 %.) At the paper's defaults mtsthelens runs far beyond
