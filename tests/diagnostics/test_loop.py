@@ -141,11 +141,6 @@ KNOWN_FAILING = {
         "terrain (Spearman 0.41 over the cells)",
     },
     "verdict": {
-        "wet_b": "measured on the along-bed model (K0 0.5, affected by flow "
-        "depth): water_uptake on wetness ranks first (+9.5 to +9.7 cross-validated, "
-        "threshold fitted at 0.618; baseline 67.5 % at n 0.08, i_cr 4, truth "
-        "73.0 %) but is not significant; the other cases of this table were "
-        "measured on the model before it and not re-run",
         "entrainment_b": "bed_entrainment on soil_depth ranks first (+1.1 "
         "cross-validated) but is not significant (58 % of folds gain, "
         "p 0.18): its local search keeps the screen's n of 0.06 (the truth "
