@@ -19,11 +19,12 @@ One step of length ``dt`` for the active columns:
 4. bed-parallel gravity ``-g grad z / sqrt(1 + |grad z|^2)``, with ``grad z``
    the bilinear interpolation of the node gradient (central differences,
    one-sided at the grid edges);
-5. semi-implicit Euler: trial velocity ``v* = v + dt (a_g + a_int)``, then the
-   implicit bed friction of eq. 4 on the speed: ``s = |v*| - dt g cos(theta)
-   tan(i_cr) |v*|^m``; ``u = 0`` if ``s <= 0``, else ``u`` solves
-   ``u + dt g n^2 h^(-4/3) u^2 = s`` (``h`` floored at ``h_min``), taken along
-   ``v*``; then ``x += dt v``;
+5. the leapfrog with variable steps: the kick lasts ``k = (dt_prev + dt) / 2``
+   (``dt / 2`` for the first step); trial velocity ``v* = v + k (a_g +
+   a_int)``, then the implicit bed friction of eq. 4 on the speed: ``s = |v*|
+   - k g cos(theta) tan(i_cr) |v*|^m``; ``u = 0`` if ``s <= 0``, else ``u``
+   solves ``u + k g n^2 h^(-4/3) u^2 = s`` (``h`` floored at ``h_min``),
+   taken along ``v*``; then ``x += dt v``;
 6. a column outside the node extent, or on ground with a NaN gradient, leaves
    the flow (it keeps its last state and is no longer active).
 
@@ -158,6 +159,7 @@ def reference_step(
     state,
     dt,
     *,
+    kick=None,
     grad,
     geom,
     d0,
@@ -170,12 +172,14 @@ def reference_step(
 ):
     """Advance ``state`` (a dict of per-column arrays) by one step of ``dt``, in place.
 
+    ``kick`` is the time the forces act (default ``dt``).
     ``state`` holds ``x, y, vx, vy, volume, h0, manning_n, tan_icr, active``;
     ``h`` (column height used in the step) is written to it as well. ``grad``
     is the node gradient ``(gx, gy)``, ``geom`` is ``(x0, y0, dx, nrows,
     ncols)``. Returns ``state``.
     """
     s = state
+    k = dt if kick is None else kick
     act = np.flatnonzero(s["active"])
     x, y = s["x"][act], s["y"][act]
     vx, vy = s["vx"][act], s["vy"][act]
@@ -211,15 +215,15 @@ def reference_step(
     fx = ax - gravity * gx
     fy = ay - gravity * gy
     gf = (gx * fx + gy * fy) / g2
-    ux = vx * horiz + dt * (fx - gx * gf)
-    uy = vy * horiz + dt * (fy - gy * gf)
+    ux = vx * horiz + k * (fx - gx * gf)
+    uy = vy * horiz + k * (fy - gy * gf)
     uh = np.hypot(ux, uy)
     speed = np.sqrt(uh**2 + (ux * gx + uy * gy) ** 2)  # along the bed
     yield_decel = gravity * cos_t * s["tan_icr"][act]
     if m != 0.0:
         yield_decel = yield_decel * speed**m
-    rest = speed - dt * yield_decel
-    c = dt * gravity * s["manning_n"][act] ** 2 / np.maximum(h, h_min) ** (4.0 / 3.0)
+    rest = speed - k * yield_decel
+    c = k * gravity * s["manning_n"][act] ** 2 / np.maximum(h, h_min) ** (4.0 / 3.0)
     # u + c u^2 = rest, the root that is >= 0 (written so c = 0 is fine)
     u = np.where(
         rest > 0, 2.0 * rest / (1.0 + np.sqrt(1.0 + 4.0 * c * np.maximum(rest, 0))), 0.0
@@ -271,6 +275,7 @@ class ReferenceModel:
         self.grad = node_gradient(z, (geom[3], geom[4]), geom[2])
         self.d0 = d0
         self.params = params
+        self.dt_prev = 0.0
         self.state = {
             "x": np.array(x, dtype=float),
             "y": np.array(y, dtype=float),
@@ -285,10 +290,17 @@ class ReferenceModel:
         }
 
     def step(self, dt):
-        """One step of ``dt`` seconds."""
+        """One step of ``dt`` seconds (kick ``(dt_prev + dt) / 2``)."""
         reference_step(
-            self.state, dt, grad=self.grad, geom=self.geom, d0=self.d0, **self.params
+            self.state,
+            dt,
+            kick=0.5 * (self.dt_prev + dt),
+            grad=self.grad,
+            geom=self.geom,
+            d0=self.d0,
+            **self.params,
         )
+        self.dt_prev = dt
 
 
 def _demo():

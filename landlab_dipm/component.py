@@ -395,6 +395,9 @@ class DepthIntegratedParticleMethod(Component):
         self._grad = node_gradient(z, (self._geom[3], self._geom[4]), dx)
         self._time = 0.0
         self._n_steps = 0
+        #: length of the last internal step (s): the leapfrog's next kick is
+        #: (dt_prev + dt) / 2 (kernels.motion)
+        self._dt_prev = 0.0
         self._outflow = {"grid_edge": 0.0, "nodata": 0.0}
         self._removed = {"grid_edge": 0, "nodata": 0}
         self._gained = 0.0  # volume added (or taken, < 0) by effects
@@ -866,6 +869,7 @@ class DepthIntegratedParticleMethod(Component):
             courant=self._courant,
             dt_max=self._dt_max,
             amax=amax,
+            dt_previous=self._dt_prev,
         )
 
     def _substep(self, dt_limit):
@@ -896,6 +900,7 @@ class DepthIntegratedParticleMethod(Component):
             bed_gradient=self._grad,
             grid_geometry=self._geom,
             dt=dt,
+            dt_kick=0.5 * (self._dt_prev + dt),
             m=self._m,
             gravity=self._g,
             nodata=NODATA_POLICIES[self._nodata],
@@ -924,6 +929,7 @@ class DepthIntegratedParticleMethod(Component):
                 e.update(self._grid, p, dt)
             self._gained += float(p.total_volume() - before)
         self._time += dt
+        self._dt_prev = dt
         self._n_steps += 1
         if self._n_steps % self._reorder_interval == 0:
             self._compact()

@@ -1,18 +1,32 @@
-"""One explicit step of the particle equations of motion (paper eq. 1).
+"""One step of the particle equations of motion (paper eq. 1): a leapfrog.
 
 The formulation is along the bed (docs/theory.md, "Formulation"): the stored
 velocity ``(vx, vy)`` of a column has the heading of its horizontal motion and
-the magnitude of its speed along the bed, ``S``. Per particle and step:
+the magnitude of its speed along the bed, ``S``. A step of length ``dt``
+after one of length ``dt_prev`` kicks the velocity over
+``dt_k = (dt_prev + dt) / 2`` and then moves the column over ``dt`` (the
+variable-step leapfrog: the stored velocity lives half a step behind the
+position; the first step from rest kicks over ``dt / 2``). Per particle:
 
 1. the horizontal velocity ``u = (vx, vy) / sqrt(1 + (e . G)^2)`` (``e`` the
    unit heading, ``G`` the bed gradient at the column);
-2. the trial velocity ``u* = u + dt M^-1 (F_int - g G)`` with the inverse bed
-   metric ``M^-1`` (:mod:`.gravity`): bed-parallel gravity and the pair
+2. the trial velocity ``u* = u + dt_k M^-1 (F_int - g G)`` with the inverse
+   bed metric ``M^-1`` (:mod:`.gravity`): bed-parallel gravity and the pair
    interaction ``F_int`` (:mod:`.interaction`);
-3. bed friction (:mod:`.bed_friction`) applied implicitly to the along-bed
-   trial speed ``S* = sqrt(|u*|^2 + (u* . G)^2)``, giving ``S'``;
+3. bed friction (:mod:`.bed_friction`) applied implicitly over ``dt_k`` to the
+   along-bed trial speed ``S* = sqrt(|u*|^2 + (u* . G)^2)``, giving ``S'``;
 4. ``x += dt u* S'/S*``; the stored velocity becomes the heading of ``u*``
    with magnitude ``S'``.
+
+With a constant step this is semi-implicit (symplectic) Euler, which holds
+the energy of a point mass in a fixed potential to ``O(dt)`` without drift
+and so ends a run from rest to rest at the right place. With the step set by
+the CFL limit, ``dt`` follows the speed; kicking over ``dt`` itself then
+shifts the balance by ``(S dV/ds) d(dt) / 2`` at every change of ``dt`` and
+the energy line's reach comes out short by an amount first order in ``dt``
+(measured -0.029 m at AvaFrame's step); the kick over ``dt_k`` removes that
+(docs/theory.md, "Eq. 1"). Friction acts inside the kick, before the move, so
+a column the yield stress holds does not move at all.
 
 Because the along-bed speed is what is stored, it carries through a change of
 slope unchanged (no curvature term): the work of the yield stress over an
@@ -81,6 +95,7 @@ def _advance(
     nrows,
     ncols,
     dt,
+    dt_kick,
     m,
     gravity,
     h_min,
@@ -121,12 +136,13 @@ def _advance(
             f = 1.0 / math.sqrt(1.0 + eg * eg)
             sx *= f
             sy *= f
-        # 2. trial velocity: gravity along the bed, interaction through M^-1
+        # 2. trial velocity: gravity along the bed, interaction through M^-1,
+        # over the kick dt_kick
         fx = ax[i]
         fy = ay[i]
         gf = (gx * fx + gy * fy) * cos_t * cos_t
-        ux = sx + dt * (agx + fx - gx * gf)
-        uy = sy + dt * (agy + fy - gy * gf)
+        ux = sx + dt_kick * (agx + fx - gx * gf)
+        uy = sy + dt_kick * (agy + fy - gy * gf)
         # 3. bed friction on the along-bed speed
         uh = math.sqrt(ux * ux + uy * uy)
         new_vx = 0.0
@@ -135,7 +151,7 @@ def _advance(
             uz = ux * gx + uy * gy
             s_trial = math.sqrt(uh * uh + uz * uz)
             s_new = friction_speed(
-                s_trial, max(h[i], h_min), n[i], tan_icr[i], cos_t, dt, m, gravity
+                s_trial, max(h[i], h_min), n[i], tan_icr[i], cos_t, dt_kick, m, gravity
             )
             ux *= s_new / s_trial
             uy *= s_new / s_trial
@@ -218,6 +234,7 @@ def advance(
     bed_gradient,
     grid_geometry,
     dt,
+    dt_kick=None,
     m=0.0,
     gravity=9.80665,
     h_min=1e-3,
@@ -225,7 +242,7 @@ def advance(
     node=None,
     status=None,
 ):
-    """Advance particles by one time step, in place.
+    """Advance particles in place: a kick over ``dt_kick``, a move over ``dt``.
 
     Parameters
     ----------
@@ -246,7 +263,11 @@ def advance(
     grid_geometry : tuple
         ``(x0, y0, dx, nrows, ncols)``.
     dt : float
-        Time step (s).
+        Time step (s): the move.
+    dt_kick : float, optional
+        Time over which gravity, the interaction and friction act (s):
+        ``(dt_prev + dt) / 2`` in a leapfrog run, ``dt / 2`` for its first
+        step; ``dt`` (the default) makes the step semi-implicit Euler.
     m, gravity, h_min : float
         As in :func:`~landlab_dipm.kernels.bed_friction.apply_bed_friction`.
     nodata : int
@@ -304,6 +325,7 @@ def advance(
         nrows,
         ncols,
         dt,
+        dt if dt_kick is None else dt_kick,
         m,
         gravity,
         h_min,

@@ -2,9 +2,10 @@
 
 Two limits, the smaller wins:
 
-* advection (CFL): the displacement over the step, ``dt |v + dt a|``, must
-  not exceed ``C d0`` for any column, waves included:
-  ``dt (max|v| + sqrt(g max h)) + dt**2 max|a| <= C d0``, where ``max|a|``
+* advection (CFL): the displacement over the step, ``dt |v + dt_k a|``
+  with the kick ``dt_k = (dt_prev + dt) / 2`` of the leapfrog
+  (:mod:`.motion`), must not exceed ``C d0`` for any column, waves included:
+  ``dt (max|v| + sqrt(g max h)) + dt dt_k max|a| <= C d0``, where ``max|a|``
   bounds the acceleration (gravity plus the interaction just computed), so no
   column moves more than a fraction ``C`` of the particle spacing per step
   whatever it meets on the way (friction only slows it);
@@ -106,6 +107,7 @@ def stable_time_step(
     courant=0.25,
     dt_max=1.0,
     amax=0.0,
+    dt_previous=0.0,
 ):
     """Largest stable step (s) for the current state.
 
@@ -115,6 +117,9 @@ def stable_time_step(
         Largest speed (m/s) and column height (m).
     amax : float
         Bound on the acceleration magnitude (m s-2) over the step.
+    dt_previous : float
+        Length of the previous step (s; 0 before the first): the step's kick
+        is ``(dt_previous + dt) / 2``.
 
     Examples
     --------
@@ -127,8 +132,10 @@ def stable_time_step(
     wave = vmax + math.sqrt(gravity * max(hmax, 0.0))
     reach = courant * d0
     if amax > 0.0:
-        # positive root of amax dt^2 + wave dt - reach = 0
-        dt = min(dt, 2.0 * reach / (wave + math.sqrt(wave * wave + 4.0 * amax * reach)))
+        # positive root of (amax / 2) dt^2 + (wave + amax dt_previous / 2) dt
+        # - reach = 0
+        b = wave + 0.5 * amax * dt_previous
+        dt = min(dt, 2.0 * reach / (b + math.sqrt(b * b + 2.0 * amax * reach)))
     elif wave > 0.0:
         dt = min(dt, reach / wave)
     stiffness = gravity * alpha / 3.0 * k0 * h0_max / d0**2

@@ -21,17 +21,20 @@ Norms: AvaFrame's four indicators (``getEnergyInfo``): runout errors in
 ``|z0 - z - mu s - v**2/(2 g)|``.
 
 Tolerance. The formulation conserves speed through changes of slope, so the
-only error is the first-order (semi-implicit Euler) time integration: per
-step of length ``dt`` a column's kinetic energy falls behind its travel by
-``a**2 dt**2 / 2`` (``a`` its along-bed acceleration). Summed, a run that
-accelerates for ``T1`` and stops over ``T2`` ends short by about half a
-step's travel at the peak speed in each phase; a step's travel is at most
+only error is the time integration, a variable-step leapfrog (kick over
+``(dt_prev + dt) / 2``, move over ``dt``): exact for a constant acceleration
+whatever the steps (tests/component/test_leapfrog.py), so the error comes
+only from where the acceleration changes, the bend and the stop. It is
+bounded by that of semi-implicit Euler, whose positions lead by half a
+step's travel at the peak speed of each phase; a step's travel is at most
 ``courant d0``. So ``|runout_s_error| <= 2 courant d0`` (0.2 m with
 AvaFrame's step, ``courant d0 = 0.1 m``), ``|runout_z_error| <= tan(30) *`` that
 (0 here: the end is on flat ground), the angle error the corresponding
 ``atan`` change, and the velocity-altitude errors at most ``(tan(30) + mu)
 2 courant d0`` (the altitude equivalent of that travel). The release is a
-slab of constant thickness: the volume weights are equal.
+slab of constant thickness: the volume weights are equal. The leapfrog's
+own figure (about 0.0014 of that bound: -3.3e-4 m) is measured against AvaFrame's in
+``benchmarks/bench_analytic.py`` and docs/theory.md.
 """
 
 import math

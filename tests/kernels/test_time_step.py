@@ -43,3 +43,16 @@ def test_at_rest_uses_dt_max():
         )
         == 0.7
     )
+
+
+@pytest.mark.parametrize("dt_previous", [0.0, 0.1, 0.4])
+def test_acceleration_limit_bounds_the_leapfrog_displacement(dt_previous):
+    """A column at speed ``v`` kicked by ``a`` over ``(dt_prev + dt) / 2``
+    moves ``dt (v + a (dt_prev + dt) / 2)``; the step makes that exactly
+    ``C d0`` (here: v 4, a 10, C d0 = 0.5 * 2 = 1 m; no waves, no stiffness).
+    """
+    dt = stable_time_step(
+        4.0, 0.0, d0=2.0, h0_max=0.0, k0=0.0, alpha=0.6, gravity=9.8,
+        courant=0.5, dt_max=10.0, amax=10.0, dt_previous=dt_previous,
+    )  # fmt: skip
+    assert dt * (4.0 + 10.0 * 0.5 * (dt_previous + dt)) == pytest.approx(1.0)
