@@ -11,8 +11,13 @@ halved).
 
 The parameters are fixed in advance: the paper's averages (n 0.1, i_cr 6 deg)
 and the calibrated point of the real case (n 0.2, i_cr 11 deg, the point the
-physics issue measured). Measured at c4ed9e2 (the cover rule; areas in cells
-at dx/2, dx/3, dx/4):
+physics issue measured). Measured with the leapfrog (81124d2; areas in
+cells at dx/2, dx/3, dx/4):
+
+- mtsthelens_2021, n 0.2, i_cr 11: 185, 185, 186 (0.5 %); 55.5, 54.9, 54.1 %
+- mtsthelens_2021, n 0.1, i_cr 6: 407, 370, 356 (14.3 %); 44.7, 47.4, 47.6 %
+
+and at c4ed9e2 (semi-implicit Euler, the cover rule):
 
 - mtsthelens_2021, n 0.2, i_cr 11: 188, 187, 185 (1.6 %); 54.9, 55.1, 54.9 %
 - mtsthelens_2021, n 0.1, i_cr 6: 406, 370, 353 (15.0 %); 45.2, 48.1, 48.3 %
@@ -65,7 +70,7 @@ CASES = [
         id="mtsthelens-paper-defaults",
         marks=pytest.mark.xfail(
             strict=True,
-            reason="area 15 % and accuracy 3.2 points apart (thin sheet), docstring",
+            reason="area 14 % and accuracy 2.9 points apart (thin sheet), docstring",
         ),
     ),
     pytest.param(
