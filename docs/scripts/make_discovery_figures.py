@@ -46,9 +46,7 @@ def main(argv=None):
     work = Path(tempfile.mkdtemp(prefix="discovery_"))
     (work / "my_effects.py").write_text(effect_source(), encoding="utf-8")
     sys.path.insert(0, str(work))  # before the cluster: its workers inherit it
-    sys.path.insert(0, str(ROOT / "pipelines"))
-    from diagnose_area import n_workers
-
+    from landlab_dipm.cli.diagnose import n_workers
     from landlab_dipm.diagnostics import (
         Runner,
         compare,
