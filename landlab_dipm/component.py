@@ -1,6 +1,6 @@
 """The DIPM as a Landlab component.
 
-About 870 lines, over the project's 500, for a reason: it is one class, and
+About 1000 lines, over the project's 500, for a reason: it is one class, and
 its step internals (neighbour search, interaction, motion, the grid fields)
 are the kernels' callers, being reworked on their own (issue 17); its
 parameters come from :mod:`landlab_dipm.parameters`.
