@@ -16,6 +16,7 @@ cells at dx/2, dx/3, dx/4):
 
 - mtsthelens_2021, n 0.2, i_cr 11: 185, 185, 186 (0.5 %); 55.5, 54.9, 54.1 %
 - mtsthelens_2021, n 0.1, i_cr 6: 407, 370, 356 (14.3 %); 44.7, 47.4, 47.6 %
+- tomisato, n 0.1, i_cr 6: 3131, 3108, 3098 (1.1 %); 59.9, 59.6, 59.3 %
 
 and at c4ed9e2 (semi-implicit Euler, the cover rule):
 
