@@ -10,12 +10,12 @@ Calibrates the baseline and the baseline plus the effect(s) the same way (the
 same search over the same (n, i_cr) grid, effect parameters as given) and
 writes comparison.md, comparison.json, ladder.png, error_maps.png and
 per_failure.png into DIR (default outputs/<area>/comparison/). A class of your
-own is named module:Class[:param=value,...]; its module must be importable
-(on the Dask workers too: run from the folder that holds it, or --serial).
+own is named module:Class[:param=value,...] (an importable module, or
+module.py in the current folder) or path/to/file.py:Class[:...]; the Dask
+workers import it the same way (run from the folder that holds it, or --serial).
 Runs are cached with dipm diagnose's, so the baseline is not run again.
 """
 
-import sys
 from contextlib import ExitStack
 
 from .common import command_parser
@@ -33,13 +33,12 @@ def main(argv=None, prog=PROG):
         action="append",
         required=True,
         metavar="SPEC",
-        help="effect to add, NAME[:param=value,...] or module:Class[:...] (repeatable)",
+        help="effect to add, NAME[:param=value,...], module:Class[:...] or "
+        "file.py:Class[:...] (repeatable)",
     )
     args = ap.parse_args(argv)
     if args.folds < 2:
         ap.error("--folds must be at least 2")
-    if "" not in sys.path:
-        sys.path.insert(0, "")  # module:Class specs may name a module here
     from ..diagnostics import compare, write_comparison
     from ..effects.registry import make_effect
 

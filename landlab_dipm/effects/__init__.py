@@ -14,7 +14,13 @@ diagnosis proposes it (its ``strength``, ``levels``, ``lengthens``,
 from .base import Effect, candidate_classes, forget_candidate
 from .bed_entrainment import BedEntrainment
 from .landcover_roughness import LandcoverRoughness
-from .registry import BUILTIN_EFFECTS, effect_to_spec, make_effect, parse_params
+from .registry import (
+    BUILTIN_EFFECTS,
+    effect_to_spec,
+    load_effect_class,
+    make_effect,
+    parse_params,
+)
 from .water_uptake import WaterUptake
 
 __all__ = [
@@ -27,5 +33,6 @@ __all__ = [
     "forget_candidate",
     "make_effect",
     "effect_to_spec",
+    "load_effect_class",
     "parse_params",
 ]

@@ -1,7 +1,8 @@
 """Effects by name: the command-line form ``NAME[:param=value,...]``.
 
 Built-in effects are named by their ``name``; a user's own class by its import
-path, ``module:Class[:param=value,...]`` (``mypkg.mymod:MyEffect:k=2``). A
+path, ``module:Class[:param=value,...]`` (``mypkg.mymod:MyEffect:k=2``), or by
+its file, ``path/to/mymod.py:MyEffect[:...]`` (:func:`load_effect_class`). A
 user module is imported only when a spec names it explicitly.
 
 Values are parsed as ``true``/``false`` (bool), ``none`` (None), int, float or
@@ -11,14 +12,23 @@ form back, for reports.
 """
 
 import importlib
+import importlib.util
 import math
+import sys
+from pathlib import Path
 
 from .base import Effect
 from .bed_entrainment import BedEntrainment
 from .landcover_roughness import LandcoverRoughness
 from .water_uptake import WaterUptake
 
-__all__ = ["BUILTIN_EFFECTS", "make_effect", "effect_to_spec", "parse_params"]
+__all__ = [
+    "BUILTIN_EFFECTS",
+    "effect_to_spec",
+    "load_effect_class",
+    "make_effect",
+    "parse_params",
+]
 
 #: The built-in effects, ``{name: class}``.
 BUILTIN_EFFECTS = {
@@ -80,23 +90,103 @@ def parse_params(text):
     return params
 
 
-def _import_class(module_name, class_name, spec):
+def _module_from_file(path, spec):
+    """Import the Python file ``path`` as a module named by its stem."""
+    name = path.stem
+    if not name.isidentifier():
+        raise ValueError(f"effect {spec!r}: {str(path)!r} is not a module file name")
+    known = sys.modules.get(name)
+    if getattr(known, "__file__", None) and Path(known.__file__).resolve() == path:
+        return known
+    file_spec = importlib.util.spec_from_file_location(name, path)
+    if file_spec is None or file_spec.loader is None:
+        raise ValueError(f"effect {spec!r}: cannot import {str(path)!r}")
+    module = importlib.util.module_from_spec(file_spec)
+    # registered so that the class pickles by reference (cache keys, workers)
+    sys.modules[name] = module
     try:
-        module = importlib.import_module(module_name)
+        file_spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
+
+
+def _import_module(target, spec):
+    if target.endswith(".py"):
+        path = Path(target).expanduser().resolve()
+        if not path.is_file():
+            raise ValueError(f"effect {spec!r}: no file {target!r}")
+        return _module_from_file(path, spec)
+    try:
+        return importlib.import_module(target)
+    except ModuleNotFoundError as exc:
+        here = Path.cwd() / f"{target}.py"
+        if exc.name != target or "." in target or not here.is_file():
+            raise ValueError(
+                f"effect {spec!r}: cannot import module {target!r} ({exc})"
+            ) from exc
+        return _module_from_file(here.resolve(), spec)
     except ImportError as exc:
         raise ValueError(
-            f"effect {spec!r}: cannot import module {module_name!r} ({exc})"
+            f"effect {spec!r}: cannot import module {target!r} ({exc})"
         ) from exc
+
+
+def load_effect_class(target, class_name, spec=None):
+    """The :class:`~landlab_dipm.effects.base.Effect` subclass a user names.
+
+    The one loader of a user's effect class; :func:`make_effect` calls it for
+    a ``module:Class`` or ``path/to/file.py:Class`` spec. ``sys.path`` is
+    never changed.
+
+    Parameters
+    ----------
+    target : str
+        A module's import name (``mypkg.mymod``) or the path of a Python file
+        (``path/to/mymod.py``, imported as module ``mymod``). A plain module
+        name that does not import is looked for as ``<name>.py`` in the
+        current folder, so ``mymod:MyEffect`` works from the folder holding
+        ``mymod.py``.
+    class_name : str
+        The class in that module, dotted for a nested class.
+    spec : str, optional
+        The spec as the user gave it, for the error messages (default
+        ``target:class_name``).
+
+    Returns
+    -------
+    type
+        The class.
+
+    Raises
+    ------
+    ValueError
+        Naming the spec: the module or file cannot be imported, it has no
+        such class, or the class is not an ``Effect`` subclass.
+
+    Examples
+    --------
+    >>> load_effect_class("landlab_dipm.effects.water_uptake", "WaterUptake")
+    <class 'landlab_dipm.effects.water_uptake.WaterUptake'>
+    >>> load_effect_class("landlab_dipm.effects.base", "Rain")
+    Traceback (most recent call last):
+    ...
+    ValueError: effect 'landlab_dipm.effects.base:Rain': module \
+'landlab_dipm.effects.base' has no 'Rain'
+    """
+    spec = spec if spec is not None else f"{target}:{class_name}"
+    module = _import_module(target, spec)
     obj = module
     for attr in class_name.split("."):
         obj = getattr(obj, attr, None)
         if obj is None:
             raise ValueError(
-                f"effect {spec!r}: module {module_name!r} has no {class_name!r}"
+                f"effect {spec!r}: module {target!r} has no {class_name!r}"
             )
     if not (isinstance(obj, type) and issubclass(obj, Effect)):
         raise ValueError(
-            f"effect {spec!r}: {module_name}:{class_name} is not an Effect subclass"
+            f"effect {spec!r}: {target}:{class_name} is not an Effect subclass"
         )
     return obj
 
@@ -110,6 +200,9 @@ def _unknown(spec):
 
 def make_effect(spec):
     """Build an effect from ``NAME[:params]`` or ``module:Class[:params]``.
+
+    A user's class may also be named by its file, ``path/to/mymod.py:Class``
+    (:func:`load_effect_class` imports it).
 
     Parameters
     ----------
@@ -151,11 +244,12 @@ module:Class[:param=value,...]
         cls, params = BUILTIN_EFFECTS[head], rest
     else:
         class_name, _, params = rest.partition(":")
-        module_ok = all(part.isidentifier() for part in head.split("."))
+        is_file = head.endswith(".py")
+        module_ok = is_file or all(part.isidentifier() for part in head.split("."))
         class_ok = all(part.isidentifier() for part in class_name.split("."))
         if not (module_ok and class_ok):
             raise _unknown(spec)
-        cls = _import_class(head, class_name, spec)
+        cls = load_effect_class(head, class_name, spec)
     try:
         return cls(**parse_params(params))
     except ValueError as exc:
