@@ -51,6 +51,7 @@ from .kernels.time_step import (
 from .parameters import MODEL, SOLVER, check
 from .particles import ParticleState
 from .seeding import column_area, default_spacing, seed_from_thickness
+from .threads import numba_threads
 from .tracks import TrackRecorder
 
 __all__ = ["DepthIntegratedParticleMethod"]
@@ -967,17 +968,13 @@ class DepthIntegratedParticleMethod(Component):
             raise ValueError(f"dt must be finite and > 0, got {dt!r}")
         remaining = dt
         self._fetch_fields()
-        previous = numba.get_num_threads()
-        numba.set_num_threads(self._thread_count())
-        try:
+        with numba_threads(self._thread_count()):
             while remaining > 1e-12 * dt:
                 if not self._p.active.any():
                     self._time += remaining
                     self._at_rest = True
                     break
                 remaining -= self._substep(remaining)
-        finally:
-            numba.set_num_threads(previous)
         if self._at_rest and self._update_topography and not self._applied:
             self.apply_to_topography()
 

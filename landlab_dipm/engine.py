@@ -23,9 +23,10 @@ equal parameters give equal cache keys.
 import copy
 import functools
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from .threads import numba_threads  # re-exported: its home was here
 
 __all__ = [
     "DETAILS",
@@ -131,25 +132,6 @@ def derived_covariates(area_path, *, allow_outside=False):
     of ``area_path``, kept per process like :func:`loaded_area`."""
     path = str(Path(area_path).resolve())
     return _derived(path, allow_outside, _stamp(path, allow_outside))
-
-
-@contextmanager
-def numba_threads(threads):
-    """Run the block with ``threads`` numba threads (``None``: leave as is).
-
-    Capped at ``NUMBA_NUM_THREADS``; the previous count is restored after.
-    """
-    if threads is None:
-        yield
-        return
-    import numba
-
-    old = numba.get_num_threads()
-    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    try:
-        yield
-    finally:
-        numba.set_num_threads(old)
 
 
 def _add_derived(area, area_path, allow_outside, effects):
