@@ -13,7 +13,6 @@ from .calibration import counted_accuracy, grid_job
 from .candidates import (
     ICR_VALUES,
     N_VALUES,
-    SCREEN,
     SCREEN_OFFSETS,
     Family,
     cross_validate,
@@ -116,7 +115,7 @@ def candidates_step(
         for di, dj in offsets:
             i = min(max(i0 + di * c.lengthens, 0), n_i - 1)
             j = min(max(j0 + dj * c.lengthens, 0), n_j - 1)
-            jobs.append((c, (SCREEN, i, j, c.variant)))
+            jobs.append((c, (c.screen, i, j, c.variant)))
     jobs = list({(c.label, idx): (c, idx) for c, idx in jobs}.values())
     results = runner.run(
         [grid_job(i, j, (c.spec(s, t),), cap) for c, (s, i, j, t) in jobs]
@@ -206,8 +205,8 @@ def cross_validation_step(
                 {
                     "manning_n": best_pt["manning_n"],
                     "critical_angle_deg": best_pt["critical_angle_deg"],
-                    "effects": [c.spec(SCREEN)],
-                    "settings": c.settings(SCREEN),
+                    "effects": [c.spec(c.screen)],
+                    "settings": c.settings(c.screen),
                 },
                 {**base_res, "accuracy_index": None, "partition": []},
             )

@@ -101,3 +101,41 @@ def test_its_screened_spec_builds_the_effect(define_sticky):
     assert type(effect) is sticky
     assert effect.params == {"covariate": "wetness", "gain": 0.2}
     assert cand.settings(2)["gain"] == 0.4
+
+
+def test_the_screen_runs_at_the_declared_level(define_sticky, monkeypatch):
+    """Step 4 screens each candidate at its own ``screen`` (the user's 1, the
+    built-ins' the default :data:`~.candidates.SCREEN`)."""
+    from landlab_dipm.diagnostics import candidate_steps
+    from landlab_dipm.diagnostics.candidates import SCREEN
+    from landlab_dipm.effects import BUILTIN_EFFECTS
+
+    assert all(cls.screen == SCREEN for cls in BUILTIN_EFFECTS.values())
+    sticky = define_sticky()
+    emap, values, kinds = _evidence()
+    cands = propose_candidates(emap, values, kinds)
+    mine = next(c for c in cands if c.effect_class is sticky)
+    builtin = next(c for c in cands if c.effect_class is not sticky)
+    monkeypatch.setattr(
+        candidate_steps, "_propose", lambda area, found: [mine, builtin]
+    )
+    specs = []
+
+    class Runner:
+        def run(self, jobs):
+            specs.extend(effects[0] for _, effects in jobs)
+            return [{"accuracy_index": 0.0, "at_rest": True} for _ in jobs]
+
+    base = SimpleNamespace(
+        point={"index": (5, 5)},
+        result={"parameters": {}, "simulated_time_s": 10.0, "accuracy_index": 50.0},
+    )
+    clock = SimpleNamespace(affordable=lambda runner: 10**9)
+    step = candidate_steps.candidates_step(
+        Runner(), None, base, None, clock, min_refine=0
+    )
+    assert step.refined == []
+    assert {idx[0] for idx in step.screened[mine.label]} == {1}
+    assert {idx[0] for idx in step.screened[builtin.label]} == {SCREEN}
+    assert mine.spec(1) in specs and mine.spec(SCREEN) not in specs
+    assert builtin.spec(SCREEN) in specs
