@@ -19,6 +19,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+from ..scoring import accuracy_index, jsonable
 from .calibration import BASELINE_BUDGET, calibrate_with_effects
 from .candidates import Family, cross_validate, make_folds
 from .error_maps import run_error_map
@@ -60,8 +61,8 @@ class Comparison:
             other = ext.get(row["failure_id"], {})
 
             def acc(r):
-                d = r.get("tp", 0) + r.get("fp", 0) + r.get("fn", 0)
-                return 100.0 * r.get("tp", 0) / d if d else None
+                counts = (r.get(k, 0) for k in ("tp", "fp", "fn"))
+                return jsonable(accuracy_index(*counts))
 
             a, b = acc(row), acc(other) if other else None
             out.append(

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from ..plotting import hillshade, plot_error_classes, save_figure
-from ..scoring import ERROR_CLASSES
+from ..scoring import ERROR_CLASSES, accuracy_index, jsonable
 from .candidate_steps import REPEATS
 from .candidates import SIGNIFICANCE
 from .signals import STRONG
@@ -417,8 +417,7 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
         "|---|---|---|---|---|---|---|",
     ]
     for row in data["per_failure"]:
-        d = row["tp"] + row["fp"] + row["fn"]
-        acc = 100.0 * row["tp"] / d if d else None
+        acc = jsonable(accuracy_index(row["tp"], row["fp"], row["fn"]))
         area_err = (row["simulated_cells"] - row["observed_cells"]) * area.geo.dx**2
         lines.append(
             f"| {row['failure_id']} | {row['tp']} | {row['fp']} | {row['fn']} | "

@@ -18,7 +18,6 @@ tagged ``+diagnostics``), and a ``dask.distributed`` client when given one
 (one numba thread per task), serially otherwise.
 """
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +31,7 @@ from ..engine import (
     loaded_area,
     tidy_params,
 )
+from ..scoring import accuracy_index
 from ..study_cache import RunCache, input_hashes, run_key
 
 __all__ = [
@@ -324,5 +324,4 @@ class Runner:
 
 def accuracy(tp, fp, fn):
     """Pooled accuracy index (%), NaN when nothing is simulated nor observed."""
-    den = tp + fp + fn
-    return 100.0 * tp / den if den else math.nan
+    return accuracy_index(tp, fp, fn)
