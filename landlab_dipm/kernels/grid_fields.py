@@ -45,6 +45,22 @@ def _overlap(lo, hi, k, n):
     return max(0.0, min(hi, b) - max(lo, a))
 
 
+@njit(cache=True, inline="always")
+def _square(x, y, volume, h, h_min, max_side, x0, y0, dx, nrows, ncols):
+    """The square a column covers, in cell units: its side, its centre
+    ``(fx, fy)`` and the node columns ``c0..c1`` and rows ``r0..r1`` it
+    may overlap (clipped to the grid)."""
+    side = min(math.sqrt(volume / max(h, h_min)), max_side) / dx
+    half = 0.5 * side
+    fx = (x - x0) / dx
+    fy = (y - y0) / dx
+    c0 = min(max(int(math.floor(fx - half + 0.5)), 0), ncols - 1)
+    c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
+    r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
+    r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
+    return side, fx, fy, c0, c1, r0, r1
+
+
 @njit(cache=True)
 def _scatter_footprints(
     x,
@@ -78,14 +94,10 @@ def _scatter_footprints(
     for i in range(x.shape[0]):
         if not active[i]:
             continue
-        side = min(math.sqrt(volume[i] / max(h[i], h_min)), max_side) / dx
+        side, fx, fy, c0, c1, r0, r1 = _square(
+            x[i], y[i], volume[i], h[i], h_min, max_side, x0, y0, dx, nrows, ncols
+        )
         half = 0.5 * side
-        fx = (x[i] - x0) / dx
-        fy = (y[i] - y0) / dx
-        c0 = min(max(int(math.floor(fx - half + 0.5)), 0), ncols - 1)
-        c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
-        r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
-        r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
         v = volume[i] * inv_area / (side * side)
         at_rest = deposit.shape[0] > 0 and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
         written_lo = min(written_lo, r0)
@@ -212,14 +224,10 @@ def _covered_depth(
     for i in range(x.shape[0]):
         if not active[i]:
             continue
-        side = min(math.sqrt(volume[i] / max(h[i], h_min)), max_side) / dx
+        side, fx, fy, c0, c1, r0, r1 = _square(
+            x[i], y[i], volume[i], h[i], h_min, max_side, x0, y0, dx, nrows, ncols
+        )
         half = 0.5 * side
-        fx = (x[i] - x0) / dx
-        fy = (y[i] - y0) / dx
-        c0 = min(max(int(math.floor(fx - half + 0.5)), 0), ncols - 1)
-        c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
-        r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
-        r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
         height = volume[i] / (side * side * dx * dx)
         for r in range(r0, r1 + 1):
             wy = _overlap(fy - half, fy + half, r, nrows)
@@ -257,12 +265,8 @@ def covered_depth(
 
     Parameters
     ----------
-    x, y, volume, h : ndarray of float
-        Position (m), volume ``V`` (m3) and height ``h`` (m) per column.
-    active : ndarray of bool
-        Columns in the flow.
-    grid_geometry : tuple
-        ``(x0, y0, dx, nrows, ncols)``.
+    x, y, volume, h, active, grid_geometry
+        The columns and the grid, as in :func:`scatter_footprints`.
     cover, out : ndarray of float
         Outputs: covered fraction of each cell, and depth (m) over it.
     min_cover : float, optional
