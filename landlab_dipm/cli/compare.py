@@ -16,10 +16,8 @@ workers import it the same way (run from the folder that holds it, or --serial).
 Runs are cached with dipm diagnose's, so the baseline is not run again.
 """
 
-from contextlib import ExitStack
-
 from .common import command_parser
-from .diagnose import add_common, make_runner, resolve, run_cli
+from .diagnose import add_common, run_cli, run_study
 
 PROG = "compare_area.py"
 
@@ -44,18 +42,17 @@ def main(argv=None, prog=PROG):
 
     def work():
         effects = [make_effect(spec) for spec in args.effect]
-        folder, name, cache, out = resolve(args, "comparison")
-        with ExitStack() as stack:
-            runner, _ = make_runner(args, stack, folder, cache)
-            comp = compare(
+
+        def study(folder, runner, client):
+            return compare(
                 folder,
                 effects,
                 runner,
                 folds=args.folds,
                 allow_outside=args.allow_outside,
             )
-        write_comparison(out, comp, force=args.force)
-        return report(name, out, comp)
+
+        return run_study(args, "comparison", study, write_comparison, report)
 
     return run_cli(prog, args, work)
 

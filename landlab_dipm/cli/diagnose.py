@@ -128,6 +128,19 @@ def run_cli(prog, args, work):
             return 130
 
 
+def run_study(args, what, study, write, report):
+    """The work of a command that runs a study of an area: the folders
+    (:func:`resolve`), ``study(folder, runner, client)`` on the runner
+    (:func:`make_runner`, closed after), ``write(out, result, force=...)``,
+    then ``report(name, out, result)``'s exit code."""
+    folder, name, cache, out = resolve(args, what)
+    with ExitStack() as stack:
+        runner, client = make_runner(args, stack, folder, cache)
+        result = study(folder, runner, client)
+    write(out, result, force=args.force)
+    return report(name, out, result)
+
+
 def main(argv=None, prog=PROG):
     """Run the command; returns the exit code."""
     ap = command_parser(prog, __doc__)
@@ -145,22 +158,19 @@ def main(argv=None, prog=PROG):
         ap.error("--folds must be at least 2")
     from ..diagnostics import diagnose, write_diagnosis
 
-    def work():
-        folder, name, cache, out = resolve(args, "diagnosis")
-        with ExitStack() as stack:
-            runner, client = make_runner(args, stack, folder, cache)
-            diag = diagnose(
-                folder,
-                runner,
-                folds=args.folds,
-                minutes=args.minutes,
-                workers=n_workers(client),
-                allow_outside=args.allow_outside,
-            )
-        write_diagnosis(out, diag, force=args.force)
-        return report(name, out, diag)
+    def study(folder, runner, client):
+        return diagnose(
+            folder,
+            runner,
+            folds=args.folds,
+            minutes=args.minutes,
+            workers=n_workers(client),
+            allow_outside=args.allow_outside,
+        )
 
-    return run_cli(prog, args, work)
+    return run_cli(
+        prog, args, lambda: run_study(args, "diagnosis", study, write_diagnosis, report)
+    )
 
 
 def report(name, out, diag):
