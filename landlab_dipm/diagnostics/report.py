@@ -6,22 +6,27 @@ and ``patches.gpkg`` (the FP and FN patches with the mean covariates under
 them); :func:`write_comparison` with ``comparison.md``, ``comparison.json``,
 ``ladder.png``, ``error_maps.png`` and ``per_failure.png``. Folders are
 filled as a hidden sibling and swapped in at the end
-(:class:`~landlab_dipm.io.OutputFolder`).
+(:class:`~landlab_dipm.io.OutputFolder`). The figures are drawn in
+:mod:`.report_plots` (re-exported here).
 """
 
 import json
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.colors import ListedColormap, to_rgba
-from matplotlib.figure import Figure
-from matplotlib.patches import Patch
 
-from ..plotting import hillshade, plot_error_classes, save_figure
-from ..scoring import ERROR_CLASSES, accuracy_index, jsonable
+from ..plotting import plot_error_classes
+from ..scoring import accuracy_index, jsonable
 from .candidate_steps import REPEATS
 from .candidates import SIGNIFICANCE
+from .report_plots import (
+    plot_candidates,
+    plot_error_maps,
+    plot_ladder,
+    plot_per_failure,
+    plot_signals,
+)
 from .signals import STRONG
 
 __all__ = [
@@ -34,12 +39,6 @@ __all__ = [
     "plot_per_failure",
     "patch_tables",
 ]
-
-
-def _fig(size):
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def _fmt(value, spec=".1f"):
@@ -58,171 +57,6 @@ def _p(value):
     if value is None or not np.isfinite(value):
         return "–"
     return f"{value:.3g}" if value >= 0.001 else "< 0.001"
-
-
-# ------------------------------------------------------------------ plots
-
-
-def plot_signals(path, signals, *, top=16):
-    """Horizontal bars of the strongest signals (strength 1 = strong threshold)."""
-    rows = signals[:top][::-1]
-    fig = _fig((8.0, 0.35 * max(len(rows), 3) + 1.2))
-    ax = fig.add_subplot()
-    if not rows:
-        ax.text(0.5, 0.5, "no signal could be computed", ha="center", va="center")
-        ax.set_axis_off()
-        return save_figure(fig, path)
-    labels = [_signal_label(s) for s in rows]
-    values = [np.sign(s["effect_size"]) * s["strength"] for s in rows]
-    colours = ["#d7191c" if s["strong"] else "#999999" for s in rows]
-    ax.barh(range(len(rows)), values, color=colours)
-    ax.set_yticks(range(len(rows)), labels, fontsize=8)
-    for x in (-1, 1):
-        ax.axvline(x, color="k", lw=0.8, ls="--")
-    ax.axvline(0, color="k", lw=0.5)
-    ax.set_xlabel(
-        "signed strength (effect size over the strong-signal threshold and over "
-        "twice the null)"
-    )
-    ax.set_title("covariate signals (red: strong)")
-    return save_figure(fig, path)
-
-
-def _signal_label(s):
-    stat = s["statistic"]
-    if stat == "spearman_runout":
-        return f"{s['trait']} ~ runout error"[:70]
-    extra = f" [class {s['class']}]" if "class" in s else ""
-    return f"{s['covariate']} ({s.get('source', '')}): {stat}{extra}"
-
-
-def plot_candidates(path, candidates, *, threshold=2.0):
-    """Bars of the cross-validated gain of every candidate."""
-    rows = candidates[::-1]
-    fig = _fig((8.0, 0.4 * max(len(rows), 3) + 1.2))
-    ax = fig.add_subplot()
-    if not rows:
-        ax.text(0.5, 0.5, "no candidate", ha="center", va="center")
-        ax.set_axis_off()
-        return save_figure(fig, path)
-    gains = [
-        r["cv_gain"] if r.get("cv_gain") is not None else (r["in_sample_gain"] or 0.0)
-        for r in rows
-    ]
-    colours = ["#1a9641" if r["significant"] else "#bbbbbb" for r in rows]
-    ax.barh(range(len(rows)), gains, color=colours)
-    ax.set_yticks(range(len(rows)), [r["label"] for r in rows], fontsize=8)
-    ax.axvline(threshold, color="k", ls="--", lw=0.8)
-    ax.axvline(0, color="k", lw=0.5)
-    cv = all(r.get("cv_gain") is not None for r in rows)
-    ax.set_xlabel(
-        "cross-validated accuracy gain over the baseline (points)"
-        if cv
-        else "in-sample accuracy gain (points; no cross-validation possible)"
-    )
-    ax.set_title("candidate effects (green: significant)")
-    return save_figure(fig, path)
-
-
-def plot_ladder(path, ladder):
-    """Bars of the accuracy ladder of a comparison."""
-    fig = _fig((7.5, 3.8))
-    ax = fig.add_subplot()
-    acc = [r["accuracy_index"] or 0.0 for r in ladder]
-    colours = ["#bbbbbb", "#2b83ba", "#fdae61", "#1a9641"][: len(ladder)]
-    ax.bar(range(len(ladder)), acc, color=colours)
-    for i, a in enumerate(acc):
-        ax.text(i, a + 0.5, f"{a:.1f}", ha="center", va="bottom", fontsize=9)
-    ax.set_xticks(
-        range(len(ladder)), [r["step"] for r in ladder], fontsize=8, rotation=12
-    )
-    ax.set_ylabel("accuracy index (%)")
-    ax.set_ylim(0, min(100, max(acc) * 1.15 + 5))
-    ax.set_title("accuracy ladder")
-    return save_figure(fig, path)
-
-
-def _draw_classes(ax, classes, elevation, geo, title):
-    shape = geo.shape
-    extent = (
-        geo.x0 - geo.dx / 2,
-        geo.x0 + (shape[1] - 0.5) * geo.dx,
-        geo.y0 - geo.dx / 2,
-        geo.y0 + (shape[0] - 0.5) * geo.dx,
-    )
-    shade = hillshade(elevation, shape, geo.dx)
-    grey = ListedColormap(np.linspace(0.55, 1.0, 256)[:, None].repeat(3, axis=1))
-    ax.imshow(
-        np.ma.masked_invalid(shade),
-        cmap=grey,
-        origin="lower",
-        extent=extent,
-        vmin=0,
-        vmax=1,
-        interpolation="nearest",
-    )
-    codes = sorted(ERROR_CLASSES)
-    img = np.asarray(classes).reshape(shape).astype(int)
-    cmap = ListedColormap([to_rgba(ERROR_CLASSES[k][1]) for k in codes])
-    img = np.ma.masked_where((img == 0) | (img == 4), img)
-    ax.imshow(
-        img,
-        cmap=cmap,
-        vmin=0.5,
-        vmax=4.5,
-        origin="lower",
-        extent=extent,
-        alpha=0.8,
-        interpolation="nearest",
-    )
-    ax.set_aspect("equal")
-    ax.set_title(title, fontsize=10)
-    ax.ticklabel_format(useOffset=False, style="plain")
-    ax.tick_params(labelsize=7)
-
-
-def plot_error_maps(path, maps, elevation, geo, titles):
-    """Error classes of several runs side by side (TN left clear)."""
-    fig = _fig((5.5 * len(maps), 5.2))
-    axes = fig.subplots(1, len(maps), squeeze=False)[0]
-    for ax, emap, title in zip(axes, maps, titles, strict=True):
-        _draw_classes(ax, emap.classes, elevation, geo, title)
-    handles = [
-        Patch(facecolor=ERROR_CLASSES[k][1], label=ERROR_CLASSES[k][0])
-        for k in (1, 2, 3)
-    ]
-    axes[-1].legend(handles=handles, loc="lower right", fontsize=8)
-    return save_figure(fig, path)
-
-
-def plot_per_failure(path, rows):
-    """Per-failure accuracy, baseline against extended model."""
-    fig = _fig((5.0, 5.0))
-    ax = fig.add_subplot()
-    a = np.array([r["baseline_accuracy"] for r in rows], float)
-    b = np.array(
-        [
-            r["extended_accuracy"] if r["extended_accuracy"] is not None else np.nan
-            for r in rows
-        ],
-        float,
-    )
-    ok = np.isfinite(a) & np.isfinite(b)
-    up = ok & (b > a + 0.5)
-    down = ok & (b < a - 0.5)
-    same = ok & ~up & ~down
-    ax.scatter(a[up], b[up], c="#1a9641", s=18, label=f"better ({up.sum()})")
-    ax.scatter(a[down], b[down], c="#d7191c", s=18, label=f"worse ({down.sum()})")
-    ax.scatter(a[same], b[same], c="#777777", s=18, label=f"within 0.5 ({same.sum()})")
-    ax.plot([0, 100], [0, 100], "k--", lw=0.8)
-    ax.set_xlim(0, 100)
-    ax.set_ylim(0, 100)
-    ax.set_aspect("equal")
-    ax.set_xlabel("baseline accuracy of the failure (%)")
-    ax.set_ylabel("extended accuracy of the failure (%)")
-    ax.legend(fontsize=8, loc="lower right")
-    ax.set_title("per-failure change")
-    return save_figure(fig, path)
 
 
 # ---------------------------------------------------------------- tables
@@ -284,6 +118,16 @@ def _json(path, data):
         Path(tmp).write_text(json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
+@contextmanager
+def _report_folder(out_dir, area, kind, force):
+    """The output folder of a report of ``area`` (:class:`~landlab_dipm.io.
+    OutputFolder`), its temporary path as a Path."""
+    from ..io import OutputFolder
+
+    with OutputFolder(out_dir, force=force, areas=[area.config.root], kind=kind) as tmp:
+        yield Path(tmp)
+
+
 def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None, force=False):
     """Write a :class:`~.diagnose.Diagnosis` into ``out_dir`` (replaced).
 
@@ -293,15 +137,12 @@ def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None, force=F
     ``covariates`` (values at node) go under the patches (default: the
     area's own).
     """
-    from ..io import OutputFolder, write_geopackage
+    from ..io import write_geopackage
 
     area = diag.area
     covariates = dict(area.covariates) if covariates is None else covariates
     data = diag.as_dict()
-    with OutputFolder(
-        out_dir, force=force, areas=[area.config.root], kind="diagnosis"
-    ) as tmp:
-        tmp = Path(tmp)
+    with _report_folder(out_dir, area, "diagnosis", force) as tmp:
         z = area.grid.at_node["topographic__elevation"]
         b = data["baseline"]
         plot_error_classes(
@@ -327,6 +168,11 @@ def write_diagnosis(out_dir, diag, *, covariates=None, budget_note=None, force=F
             encoding="utf-8",
         )
     return Path(out_dir)
+
+
+def _note_lines(notes):
+    """The notes of a report, each a quoted paragraph."""
+    return [line for note in notes for line in (f"> Note: {note}", "")]
 
 
 def _times(factor):
@@ -392,8 +238,7 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
             + ".",
             "",
         ]
-    for note in data["notes"]:
-        lines += [f"> Note: {note}", ""]
+    lines += _note_lines(data["notes"])
     lines += [
         "## 1. Where it fails",
         "",
@@ -500,14 +345,9 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
 def write_comparison(out_dir, comp, *, force=False):
     """Write a :class:`~.compare.Comparison` into ``out_dir`` (replaced; refused
     if it holds files this tool did not write, unless ``force``)."""
-    from ..io import OutputFolder
-
     area = comp.area
     data = comp.as_dict()
-    with OutputFolder(
-        out_dir, force=force, areas=[area.config.root], kind="comparison"
-    ) as tmp:
-        tmp = Path(tmp)
+    with _report_folder(out_dir, area, "comparison", force) as tmp:
         z = area.grid.at_node["topographic__elevation"]
         plot_ladder(tmp / "ladder.png", data["ladder"])
         b, e = data["baseline"], data["extended"]
@@ -563,8 +403,7 @@ def _comparison_markdown(comp, data):
             f"({'significant' if cv['significant'] else 'not significant'}).",
             "",
         ]
-    for note in data["notes"]:
-        lines += [f"> Note: {note}", ""]
+    lines += _note_lines(data["notes"])
     lines += [
         "## Accuracy ladder",
         "",
