@@ -8,10 +8,9 @@ refine_steps`) over the :data:`~.candidates.N_VALUES` x
 (:func:`~landlab_dipm.study_search.hill_climb`) over the 8 grid neighbours.
 """
 
-import math
-
 from ..study_search import grid_neighbours, hill_climb, refine_steps
 from .candidates import ICR_VALUES, N_VALUES, Family
+from .crossval import counted_accuracy
 
 __all__ = [
     "BASELINE_BUDGET",
@@ -37,15 +36,6 @@ def grid_job(n_idx, icr_idx, effects=(), max_time=None):
     if max_time is not None:
         params["max_time"] = max_time
     return params, tuple(effects)
-
-
-def counted_accuracy(result):
-    """The accuracy a calibration counts: none for a run that did not come to
-    rest (a runaway, or still moving at ``max_time``: never calibrated)."""
-    if result.get("runaway") or result.get("at_rest") is False:
-        return -math.inf
-    v = result.get("accuracy_index")
-    return -math.inf if v is None else float(v)
 
 
 def calibrate_with_effects(

@@ -12,7 +12,8 @@ parameter set gives the scores of every failure at once: every simulated or
 observed cell is given to the failure nearest to it through the zone
 (:func:`~.runs.zone_partition`), so the failures' TP, FP and FN add up to the
 area's. The failures are split into ``k`` folds; on each
-fold, a family is *fitted* by choosing, among its evaluated parameter sets,
+fold, a family is *fitted* by choosing, among its evaluated parameter sets that
+came to rest (:meth:`Family.counted`),
 the one with the best pooled accuracy ``sum TP / sum (TP + FP + FN)`` over the
 training failures, and *scored* by the pooled accuracy of that set on the
 held-out failures. The baseline is fitted the same way on the same folds. The
@@ -37,10 +38,12 @@ import numpy as np
 from scipy import stats
 
 from ..scoring import accuracy_index
+from ..study_search import counted
 
 __all__ = [
     "SIGNIFICANCE",
     "Family",
+    "counted_accuracy",
     "failure_units",
     "make_folds",
     "cross_validate",
@@ -48,6 +51,23 @@ __all__ = [
 
 #: When a candidate counts (see the module docstring).
 SIGNIFICANCE = {"min_gain": 2.0, "positive_folds": 0.8, "p": 0.05}
+
+
+def counted_accuracy(result):
+    """The accuracy a calibration or a fit counts: minus infinity for a run
+    that did not come to rest (still moving at ``max_time``, or a capped
+    runaway) or has no score (:func:`~landlab_dipm.study_search.counted`), so
+    it never ranks first.
+
+    Examples
+    --------
+    >>> counted_accuracy({"accuracy_index": 91.0, "at_rest": False})
+    -inf
+    >>> counted_accuracy({"accuracy_index": 60.0, "at_rest": True})
+    60.0
+    """
+    value = counted(result)
+    return -math.inf if math.isnan(value) or result.get("runaway") else value
 
 
 @dataclass
@@ -92,13 +112,25 @@ class Family:
                 out[2][i, j] = row["fn"]
         return tuple(out)
 
+    def counted(self):
+        """Per run, whether it counts (came to rest, has a score): a run still
+        moving at ``max_time`` is a snapshot of a flow, not a runout, and is
+        never the best nor a fold's fit. If no run counts, all do (so that a
+        family is never empty; the diagnosis says so)."""
+        ok = np.array([np.isfinite(counted_accuracy(r)) for r in self.results])
+        return ok if ok.any() else np.ones(len(self.results), dtype=bool)
+
     def best(self):
-        """Index of the best run by whole-area accuracy (first of ties)."""
-        acc = [
-            r["accuracy_index"] if r["accuracy_index"] is not None else -1
-            for r in self.results
-        ]
-        return int(np.argmax(acc))
+        """Index of the best counted run by whole-area accuracy (first of
+        ties; :meth:`counted`)."""
+        acc = np.array(
+            [
+                -math.inf if r.get("accuracy_index") is None else r["accuracy_index"]
+                for r in self.results
+            ],
+            dtype=float,
+        )
+        return int(np.argmax(np.where(self.counted(), acc, -math.inf)))
 
 
 def failure_units(per_failure):
@@ -160,10 +192,11 @@ def _pooled(tp, fp, fn, cols):
     )
 
 
-def _fit(mats, train):
-    """Index of the run with the best pooled training accuracy (first of ties)."""
+def _fit(mats, train, ok):
+    """Index of the counted run (``ok``) with the best pooled training
+    accuracy (first of ties)."""
     acc = _pooled(*mats, train)
-    return int(np.argmax(np.where(np.isnan(acc), -1.0, acc)))
+    return int(np.argmax(np.where(ok & ~np.isnan(acc), acc, -np.inf)))
 
 
 def _counts(mats, i, cols):
@@ -195,6 +228,7 @@ def cross_validate(candidate, baseline, failure_ids, folds):
     index = {k: j for j, k in enumerate(failure_ids)}
     m_c = candidate.matrices(failure_ids)
     m_b = baseline.matrices(failure_ids)
+    ok_c, ok_b = candidate.counted(), baseline.counted()
     rep_gains, acc_c, acc_b, fold_gains, pvals = [], [], [], [], []
     first = None
     for rep in folds:
@@ -205,8 +239,8 @@ def cross_validate(candidate, baseline, failure_ids, folds):
             test = [index[k] for k in held]
             hold = set(held)
             train = [index[k] for k in failure_ids if k not in hold]
-            c = _counts(m_c, _fit(m_c, train), test)
-            b = _counts(m_b, _fit(m_b, train), test)
+            c = _counts(m_c, _fit(m_c, train, ok_c), test)
+            b = _counts(m_b, _fit(m_b, train, ok_b), test)
             tot_c += c
             tot_b += b
             g = _acc_of(c) - _acc_of(b)

@@ -35,6 +35,7 @@ Dask when it has a client):
 import time
 from dataclasses import dataclass, field
 
+from ..study_search import at_rest
 from .calibration import BASELINE_BUDGET, calibrate_baseline, calibrate_with_effects
 from .candidate_steps import (
     CANDIDATE_DERIVED,
@@ -260,7 +261,13 @@ def calibrate_step(runner, area, clock, *, budget=BASELINE_BUDGET):
             f"time budget: the baseline calibration stopped after "
             f"{len(family.points)} runs"
         )
-    return BaselineStep(family, family.best(), notes)
+    best = family.best()
+    if not at_rest(family.results[best]):
+        notes.append(
+            f"no baseline run came to rest within max_time "
+            f"({len(family.points)} runs): the baseline is a moving flow's map"
+        )
+    return BaselineStep(family, best, notes)
 
 
 @dataclass
