@@ -4,6 +4,8 @@ import json
 import textwrap
 from pathlib import Path
 
+import numpy as np
+
 from .area import make_synthetic_area, truth_run
 from .common import (
     COVARIATE_KINDS,
@@ -143,6 +145,7 @@ def make_area(
     place="a real area",
     score_baseline=True,
     covariate_options=None,
+    observe=None,
 ):
     """Write a whole synthetic study area folder (``docs/area_format.md``).
 
@@ -179,6 +182,10 @@ def make_area(
     covariate_options : dict, optional
         Keyword arguments of :func:`make_covariates` (e.g. ``wet_reach_m``),
         recorded in ``truth.json``.
+    observe : callable, optional
+        How the mapper draws the observed area from the truth run's mask:
+        ``observe(mask, seed=seed) -> mask`` (default :func:`degrade_mask`);
+        its name is recorded in ``truth.json`` (``observed_by``).
 
     Returns
     -------
@@ -227,7 +234,8 @@ def make_area(
         "spacing": float(spacing),
     }
     truth, model = truth_run(area, effects=effects, return_model=True, **params)
-    observed = degrade_mask(truth, seed=seed)
+    observe = degrade_mask if observe is None else observe
+    observed = np.asarray(observe(truth, seed=seed), dtype=bool)
     polygons = mask_to_polygons(observed, terrain)
     observed_frame = _observed_frame(polygons, terrain.crs)
     # What the loader will read: the polygons burnt back onto the cells.
@@ -240,6 +248,7 @@ def make_area(
         "baseline_parameters": params,
         "seed": int(seed),
         "covariate_options": dict(covariate_options or {}),
+        "observed_by": f"{observe.__module__}.{observe.__qualname__}",
         "kind": terrain.kind,
         "river": bool(terrain.river.any()),
         "shape": list(terrain.shape),
