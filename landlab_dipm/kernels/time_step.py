@@ -33,19 +33,26 @@ _CHUNK = 16384
 N_NEIGHBOURS_MAX = 24
 
 
+@njit(cache=True, inline="always")
+def _chunk_max_norm2(ux, uy, active, lo, hi):
+    """Largest ``ux**2 + uy**2`` of the active particles ``lo..hi-1`` (0 if none)."""
+    top = 0.0
+    for i in range(lo, hi):
+        if active[i]:
+            s = ux[i] * ux[i] + uy[i] * uy[i]
+            if s > top:
+                top = s
+    return top
+
+
 @njit(cache=True, parallel=True)
 def _max_accel(ax, ay, active):
     n = ax.shape[0]
     nchunks = (n + _CHUNK - 1) // _CHUNK
     part = np.zeros(max(nchunks, 1))
     for b in prange(nchunks):
-        amax = 0.0
-        for i in range(b * _CHUNK, min(n, (b + 1) * _CHUNK)):
-            if active[i]:
-                s = ax[i] * ax[i] + ay[i] * ay[i]
-                if s > amax:
-                    amax = s
-        part[b] = amax
+        lo, hi = b * _CHUNK, min(n, (b + 1) * _CHUNK)
+        part[b] = _chunk_max_norm2(ax, ay, active, lo, hi)
     return math.sqrt(part.max())
 
 
@@ -67,16 +74,12 @@ def _max_speed_and_height(vx, vy, h, active):
     nchunks = (n + _CHUNK - 1) // _CHUNK
     part = np.zeros((max(nchunks, 1), 2))
     for b in prange(nchunks):
-        vmax = 0.0
+        lo, hi = b * _CHUNK, min(n, (b + 1) * _CHUNK)
         hmax = 0.0
-        for i in range(b * _CHUNK, min(n, (b + 1) * _CHUNK)):
-            if active[i]:
-                s = vx[i] * vx[i] + vy[i] * vy[i]
-                if s > vmax:
-                    vmax = s
-                if h[i] > hmax:
-                    hmax = h[i]
-        part[b, 0] = vmax
+        for i in range(lo, hi):
+            if active[i] and h[i] > hmax:
+                hmax = h[i]
+        part[b, 0] = _chunk_max_norm2(vx, vy, active, lo, hi)
         part[b, 1] = hmax
     return math.sqrt(part[:, 0].max()), part[:, 1].max()
 
