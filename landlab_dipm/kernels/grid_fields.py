@@ -63,26 +63,9 @@ def _square(x, y, volume, h, h_min, max_side, x0, y0, dx, nrows, ncols):
 
 @njit(cache=True)
 def _scatter_footprints(
-    x,
-    y,
-    volume,
-    h,
-    active,
-    vx,
-    vy,
-    rest_speed2,
-    h_min,
-    max_side,
-    x0,
-    y0,
-    dx,
-    nrows,
-    ncols,
-    depth,
-    deposit,
-    row_lo,
-    row_hi,
-):
+    x, y, volume, h, active, vx, vy, rest_speed2, h_min, max_side,
+    x0, y0, dx, nrows, ncols, depth, deposit, row_lo, row_hi,
+):  # fmt: skip
     # Only rows row_lo..row_hi can hold anything: zero those; return the
     # rows written now (an empty range, (nrows, -1), if none).
     depth[row_lo * ncols : (row_hi + 1) * ncols] = 0.0
@@ -191,26 +174,10 @@ def scatter_footprints(
     lo, hi = (0, nrows - 1) if dirty_rows is None else dirty_rows
     lo, hi = max(int(lo), 0), min(int(hi), nrows - 1)
     written = _scatter_footprints(
-        x,
-        y,
-        volume,
-        h,
-        active,
-        vx,
-        vy,
-        float(rest_speed) ** 2,
-        float(h_min),
-        float(max_side),
-        x0,
-        y0,
-        dx,
-        nrows,
-        ncols,
-        depth,
-        deposit,
-        lo,
-        hi,
-    )
+        x, y, volume, h, active, vx, vy,
+        float(rest_speed) ** 2, float(h_min), float(max_side),
+        x0, y0, dx, nrows, ncols, depth, deposit, lo, hi,
+    )  # fmt: skip
     return int(written[0]), int(written[1])
 
 

@@ -77,32 +77,10 @@ NODATA_WALL = 1
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _advance(
-    x,
-    y,
-    vx,
-    vy,
-    ax,
-    ay,
-    h,
-    n,
-    tan_icr,
-    active,
-    grad_x,
-    grad_y,
-    x0,
-    y0,
-    dx,
-    nrows,
-    ncols,
-    dt,
-    dt_kick,
-    m,
-    gravity,
-    h_min,
-    nodata,
-    node,
-    status,
-):
+    x, y, vx, vy, ax, ay, h, n, tan_icr, active, grad_x, grad_y,
+    x0, y0, dx, nrows, ncols, dt, dt_kick, m, gravity, h_min, nodata,
+    node, status,
+):  # fmt: skip
     x_max = x0 + (ncols - 1) * dx
     y_max = y0 + (nrows - 1) * dx
     for i in prange(x.shape[0]):
@@ -307,30 +285,9 @@ def advance(
         status = np.zeros(npart, dtype=np.int64)
     x0, y0, dx, nrows, ncols = grid_geometry
     _advance(
-        x,
-        y,
-        vx,
-        vy,
-        accel[0],
-        accel[1],
-        h,
-        n,
-        tan_icr,
-        active,
-        bed_gradient[0],
-        bed_gradient[1],
-        x0,
-        y0,
-        dx,
-        nrows,
-        ncols,
-        dt,
-        dt if dt_kick is None else dt_kick,
-        m,
-        gravity,
-        h_min,
-        int(nodata),
-        node,
-        status,
-    )
+        x, y, vx, vy, accel[0], accel[1], h, n, tan_icr, active,
+        bed_gradient[0], bed_gradient[1], x0, y0, dx, nrows, ncols,
+        dt, dt if dt_kick is None else dt_kick, m, gravity, h_min, int(nodata),
+        node, status,
+    )  # fmt: skip
     return node, status
