@@ -3,7 +3,6 @@
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .common import DEFAULT_CRS
 from .covariates import make_covariates
 from .failures import make_failures
 from .terrain import Terrain, make_terrain
@@ -46,15 +45,14 @@ def make_synthetic_area(
     *,
     seed,
     n_failures,
-    kind="hills",
-    river=None,
-    xy_of_lower_left=(0.0, 0.0),
-    crs=DEFAULT_CRS,
     name="synthetic",
     covariate_options=None,
+    **terrain_options,
 ):
     """Terrain, failures and covariates in one call (see the step functions).
 
+    ``terrain_options`` (``kind``, ``river``, ``xy_of_lower_left``, ``crs``,
+    ``base_elevation``) go to :func:`make_terrain`, with its defaults;
     ``covariate_options`` go to :func:`make_covariates`.
 
     Examples
@@ -64,15 +62,7 @@ def make_synthetic_area(
     >>> "covariate__landcover" in grid.at_node, len(area.failures)
     (True, 2)
     """
-    terrain = make_terrain(
-        shape,
-        dx,
-        seed=seed,
-        kind=kind,
-        river=river,
-        xy_of_lower_left=xy_of_lower_left,
-        crs=crs,
-    )
+    terrain = make_terrain(shape, dx, seed=seed, **terrain_options)
     margin = min(30 * terrain.dx, 0.1 * min(terrain.shape) * terrain.dx)
     failures = make_failures(terrain, seed=seed, n=n_failures, margin=margin)
     covariates = make_covariates(terrain, seed=seed, **(covariate_options or {}))
