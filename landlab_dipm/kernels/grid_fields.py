@@ -46,11 +46,23 @@ def _overlap(lo, hi, k, n):
 
 
 @njit(cache=True, inline="always")
-def _square(x, y, volume, h, h_min, max_side, x0, y0, dx, nrows, ncols):
-    """The square a column covers, in cell units: its side, its centre
-    ``(fx, fy)`` and the node columns ``c0..c1`` and rows ``r0..r1`` it
-    may overlap (clipped to the grid)."""
-    side = min(math.sqrt(volume / max(h, h_min)), max_side) / dx
+def _side(volume, h, h_min, max_side, dx):
+    """Side (cell units) of the square a column covers: ``sqrt(V / h)``, ``h``
+    floored at ``h_min``, the side capped at ``max_side`` (m)."""
+    return min(math.sqrt(volume / max(h, h_min)), max_side) / dx
+
+
+@njit(cache=True, inline="always")
+def _spread_square(
+    x, y, side, scale, factor, both, x0, y0, dx, nrows, ncols, first, second
+):
+    """Add a square of ``side`` (cell units) centred on ``(x, y)`` to the cells.
+
+    Every node cell it overlaps, by ``wx`` along x and ``wy`` along y (cell
+    units, :func:`_overlap`), gets ``scale * wy * wx`` added to ``first`` and,
+    if ``both``, that times ``factor`` added to ``second``. Returns the node
+    rows ``r0, r1`` the square may overlap (clipped to the grid).
+    """
     half = 0.5 * side
     fx = (x - x0) / dx
     fy = (y - y0) / dx
@@ -58,7 +70,17 @@ def _square(x, y, volume, h, h_min, max_side, x0, y0, dx, nrows, ncols):
     c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
     r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
     r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
-    return side, fx, fy, c0, c1, r0, r1
+    for r in range(r0, r1 + 1):
+        wy = _overlap(fy - half, fy + half, r, nrows)
+        if wy == 0.0:
+            continue
+        for c in range(c0, c1 + 1):
+            w = scale * wy * _overlap(fx - half, fx + half, c, ncols)
+            k = r * ncols + c
+            first[k] += w
+            if both:
+                second[k] += w * factor
+    return r0, r1
 
 
 @njit(cache=True)
@@ -77,24 +99,14 @@ def _scatter_footprints(
     for i in range(x.shape[0]):
         if not active[i]:
             continue
-        side, fx, fy, c0, c1, r0, r1 = _square(
-            x[i], y[i], volume[i], h[i], h_min, max_side, x0, y0, dx, nrows, ncols
-        )
-        half = 0.5 * side
+        side = _side(volume[i], h[i], h_min, max_side, dx)
         v = volume[i] * inv_area / (side * side)
         at_rest = deposit.shape[0] > 0 and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
+        r0, r1 = _spread_square(
+            x[i], y[i], side, v, 1.0, at_rest, x0, y0, dx, nrows, ncols, depth, deposit
+        )
         written_lo = min(written_lo, r0)
         written_hi = max(written_hi, r1)
-        for r in range(r0, r1 + 1):
-            wy = _overlap(fy - half, fy + half, r, nrows)
-            if wy == 0.0:
-                continue
-            for c in range(c0, c1 + 1):
-                w = v * wy * _overlap(fx - half, fx + half, c, ncols)
-                k = r * ncols + c
-                depth[k] += w
-                if at_rest:
-                    deposit[k] += w
     return written_lo, written_hi
 
 
@@ -191,20 +203,11 @@ def _covered_depth(
     for i in range(x.shape[0]):
         if not active[i]:
             continue
-        side, fx, fy, c0, c1, r0, r1 = _square(
-            x[i], y[i], volume[i], h[i], h_min, max_side, x0, y0, dx, nrows, ncols
-        )
-        half = 0.5 * side
+        side = _side(volume[i], h[i], h_min, max_side, dx)
         height = volume[i] / (side * side * dx * dx)
-        for r in range(r0, r1 + 1):
-            wy = _overlap(fy - half, fy + half, r, nrows)
-            if wy == 0.0:
-                continue
-            for c in range(c0, c1 + 1):
-                w = wy * _overlap(fx - half, fx + half, c, ncols)
-                k = r * ncols + c
-                cover[k] += w
-                out[k] += w * height
+        _spread_square(
+            x[i], y[i], side, 1.0, height, True, x0, y0, dx, nrows, ncols, cover, out
+        )
     for k in range(out.shape[0]):
         if cover[k] > 0.0 and cover[k] >= min_cover:
             out[k] /= cover[k]
