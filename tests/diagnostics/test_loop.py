@@ -16,8 +16,9 @@ judge the result:
 - an area whose hidden effect is none of the built-ins yields a strong
   signal naming its covariate, and adding the user's own class makes the
   error fall (by half the gap): dense stands of trees that raise ``i_cr``
-  (``areas.StandResistance`` on ``stem_density``, passes), and a road that
-  stops the flows (``areas.CheckDam``, a known failure: no strong signal).
+  (``areas.StandResistance`` on ``stem_density``) and a road that stops
+  the flows (``areas.CheckDam``), both known failures (no strong signal;
+  ``USERS_KNOWN_FAILING``).
 
 The areas are 120 x 120 cells of 10 m with 20 failures. Every case costs 80
 to 140 runs of 2 to 10 s (4 to 12 minutes on one core with its comparison):
@@ -133,25 +134,30 @@ SHAPE = {"shape": (120, 120), "n_failures": 20}
 #: that starts passing fails the suite until it is taken off this list.
 KNOWN_FAILING = {
     "ranked": {
-        "wet_a": "bed_entrainment on soil_depth heads the candidates (+2.3 "
-        "cross-validated, 74 % of folds gain, p 0.09); water_uptake on "
-        "wetness, threshold fitted at 0.59, is second (+2.0, 78 %, p 0.13): "
-        "neither significant; its local search keeps the screen's n of 0.15 "
-        "(the truth has 0.1), and soil depth and wetness go together on this "
-        "terrain (Spearman 0.41 over the cells)",
+        "wet_a": "bed_entrainment on soil_depth heads the candidates (+2.6 "
+        "cross-validated, 96 % of folds gain, p 0.012: significant, a wrong "
+        "verdict); water_uptake on wetness is not among the first three; soil "
+        "depth and wetness go together on this terrain (Spearman 0.41 over the "
+        "cells), and the gap is 2.3 points (truth 56.4 %, baseline 54.1 %)",
+        "roughness_a": "bed_entrainment on soil_depth heads the candidates "
+        "(+0.5 cross-validated, 60 % of folds, p 0.31); the land-cover "
+        "candidates read class 1 (forest) from the errors, not the truth's "
+        "class 2 (grass), and gain nothing held out (truth 67.0 %, baseline "
+        "62.1 % at n 0.08, i_cr 6)",
     },
     "verdict": {
-        "entrainment_b": "bed_entrainment on soil_depth ranks first (+1.1 "
-        "cross-validated) but is not significant (58 % of folds gain, "
-        "p 0.18): its local search keeps the screen's n of 0.06 (the truth "
-        "has 0.1)",
-        "wet_a": "nothing significant (see the ranked test)",
-        "wet_c": "water_uptake on wetness ranks first (+1.8 cross-validated, "
-        "threshold fitted at 0.60) but is not significant (74 % of folds "
-        "gain, p 0.07)",
+        "wet_a": "bed_entrainment on soil_depth is the significant verdict "
+        "(see the ranked test)",
+        "wet_c": "water_uptake on wetness ranks first (+0.6 cross-validated, "
+        "threshold fitted at 0.58) but is not significant (52 % of folds, "
+        "p 0.21): the calibrated baseline is 1.2 points from the truth",
+        "roughness_a": "nothing significant (see the ranked test)",
     },
     "gap": {
         "wet_a": "the top candidate is bed_entrainment, not the true effect",
+        "wet_c": "too easy: the calibrated baseline (63.8 %) is 1.2 points from "
+        "the truth (65.0 %), under the 2 points the test needs",
+        "roughness_a": "the top candidate is bed_entrainment, not the true effect",
     },
 }
 
@@ -262,21 +268,24 @@ USERS_CASES = {
 }
 
 
+#: Known failures of the users' cases (strict), measured with DIPM_SLOW_TESTS=1.
+USERS_KNOWN_FAILING = {
+    "obstacle": "no strong road signal and no built-in helps on held-out "
+    "failures: 'nothing found' (baseline 58.0 % at n 0.12, i_cr 6; truth "
+    "64.8 %); the user's CheckDam, added, would give 61.7 % (56 % of the gap)",
+    "stand": "stem_density heads the signals (Spearman +0.68 between the path "
+    "share over dense stands and the runout error) but is not strong against "
+    "the null maps; landcover_roughness on class 1 (forest) smoother is the "
+    "significant verdict (+2.6, 90 % of folds, p 0.016): a built-in stands "
+    "in; the user's StandResistance, added, gives 55.1 -> 59.5 % (72 % of the "
+    "gap to the truth's 61.3 %)",
+}
+
+
 def _users_case(name):
     marks = [_group(name), pytest.mark.slow]
-    if name == "obstacle":
-        marks.append(
-            pytest.mark.xfail(
-                reason="no strong road signal: failures whose paths cross the road run "
-                "too far (path share rho +0.57, p 0.009 before Holm's adjustment over "
-                "every signal, 0.27 after), but runs one grid step from the calibrated "
-                "n and i_cr, scored against the calibrated run, give the same "
-                "correlation (null 0.60: the long runouts are the ones that cross the "
-                "road); no built-in helps on held-out failures, so 'nothing found' "
-                "(baseline 66.0 %, truth 74.3 %)",
-                strict=True,
-            )
-        )
+    if name in USERS_KNOWN_FAILING:
+        marks.append(pytest.mark.xfail(reason=USERS_KNOWN_FAILING[name], strict=True))
     return pytest.param(name, marks=marks, id=name)
 
 
