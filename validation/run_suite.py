@@ -21,11 +21,12 @@ effect recovers, and the minutes. Each area's record goes to
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from landlab_dipm.io import atomic_path
 
 from .suite import AREAS, DECOY, NAMES, make_suite_area, named, truth_name
 
@@ -46,10 +47,8 @@ def _dipm(*args):
 
 
 def _write_json(path, record):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(record, indent=2, allow_nan=False) + "\n")
 
 
 def run_area(folder, name, extra=()):
@@ -61,7 +60,7 @@ def run_area(folder, name, extra=()):
     truth = json.loads((area / "truth.json").read_text())
     t_diag = _dipm(
         "diagnose", area, "--out", out / "diagnosis", "--cache", cache,
-        "--quiet", "--force", *extra,
+        "--quiet", *extra,
     )  # fmt: skip
     diag = json.loads((out / "diagnosis" / "diagnosis.json").read_text())
     verdict = diag["verdict"]
@@ -92,7 +91,7 @@ def run_area(folder, name, extra=()):
     if verdict.get("spec"):
         t_cmp = _dipm(
             "compare", area, "--effect", verdict["spec"], "--out",
-            out / "comparison", "--cache", cache, "--quiet", "--force", *extra,
+            out / "comparison", "--cache", cache, "--quiet", *extra,
         )  # fmt: skip
         comp = json.loads((out / "comparison" / "comparison.json").read_text())
         ext = float(comp["extended"]["accuracy_index"])

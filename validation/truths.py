@@ -29,6 +29,7 @@ truth                   form                            nearest built-in
 import numpy as np
 
 from landlab_dipm.effects import Effect
+from landlab_dipm.effects.landcover_roughness import at_particles, covariate_field
 
 __all__ = ["ClassFriction", "FastScour", "WetRoots", "WetSoftening", "ramp"]
 
@@ -45,15 +46,9 @@ def ramp(values, low, high):
     return np.clip((v - low) / (high - low), 0.0, 1.0)
 
 
-def _at(node_values, node, fill):
-    """``node_values[node]``; ``fill`` for columns off the grid (node -1)."""
-    out = np.asarray(node_values, dtype=float)[np.maximum(node, 0)]
-    out[node < 0] = fill
-    return out
-
-
 def _layer(grid, name):
-    return np.asarray(grid.at_node[f"covariate__{name}"], dtype=float)
+    """Covariate ``name`` at node, as float."""
+    return np.asarray(grid.at_node[covariate_field(name)], dtype=float)
 
 
 class WetSoftening(Effect):
@@ -76,7 +71,7 @@ class WetSoftening(Effect):
 
     def __init__(self, **params):
         super().__init__(**params)
-        self.requires = (f"covariate__{self.params['covariate']}",)
+        self.requires = (covariate_field(self.params["covariate"]),)
 
     def setup(self, grid, particles):
         particles.add_array("tan_icr_dry")[:] = particles.tan_icr
@@ -86,7 +81,7 @@ class WetSoftening(Effect):
         )
 
     def update(self, grid, particles, dt):
-        particles.tan_icr[:] = particles.tan_icr_dry * _at(
+        particles.tan_icr[:] = particles.tan_icr_dry * at_particles(
             self._factor, particles.node, 1.0
         )
 
@@ -106,7 +101,7 @@ class ClassFriction(Effect):
 
     def __init__(self, **params):
         super().__init__(**params)
-        self.requires = (f"covariate__{self.params['covariate']}",)
+        self.requires = (covariate_field(self.params["covariate"]),)
         self.params["factors"] = {
             int(k): float(v) for k, v in dict(self.params["factors"]).items()
         }
@@ -120,7 +115,7 @@ class ClassFriction(Effect):
         self._factor = factor
 
     def update(self, grid, particles, dt):
-        particles.manning_n[:] = particles.n_own * _at(
+        particles.manning_n[:] = particles.n_own * at_particles(
             self._factor, particles.node, 1.0
         )
 
@@ -153,7 +148,7 @@ class WetRoots(Effect):
     def __init__(self, **params):
         super().__init__(**params)
         p = self.params
-        self.requires = (f"covariate__{p['wetness']}", f"covariate__{p['landcover']}")
+        self.requires = (covariate_field(p["wetness"]), covariate_field(p["landcover"]))
         p["shares"] = {int(k): float(v) for k, v in dict(p["shares"]).items()}
 
     def setup(self, grid, particles):
@@ -167,7 +162,7 @@ class WetRoots(Effect):
         self._factor = 1.0 - p["reduction"] * share * wet
 
     def update(self, grid, particles, dt):
-        particles.tan_icr[:] = particles.tan_icr_dry * _at(
+        particles.tan_icr[:] = particles.tan_icr_dry * at_particles(
             self._factor, particles.node, 1.0
         )
 
@@ -195,7 +190,7 @@ class FastScour(Effect):
 
     def __init__(self, **params):
         super().__init__(**params)
-        self.requires = (f"covariate__{self.params['covariate']}",)
+        self.requires = (covariate_field(self.params["covariate"]),)
         self.scoured = 0.0
 
     def setup(self, grid, particles):
