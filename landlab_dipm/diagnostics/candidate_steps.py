@@ -7,7 +7,8 @@ baseline on held-out failures and gives the verdict. Each returns a
 dataclass; :func:`~.diagnose.diagnose` chains them after steps 1 to 3.
 """
 
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 
 from .calibration import counted_accuracy, grid_job
 from .candidates import (
@@ -19,7 +20,7 @@ from .candidates import (
     make_folds,
     propose_candidates,
 )
-from .local_search import compass, mark_runaway, screen_offsets, time_cap
+from .local_search import compass, mark_runaway, time_cap
 from .runs import add_partition
 from .terrain import DERIVED_UNITS
 
@@ -27,6 +28,7 @@ __all__ = [
     "CANDIDATE_DERIVED",
     "MIN_REFINE",
     "REPEATS",
+    "SCREEN_ORDER",
     "CandidatesStep",
     "CrossValidationStep",
     "candidates_step",
@@ -44,16 +46,25 @@ CANDIDATE_DERIVED = {"twi": ("water_uptake",)}
 MIN_REFINE = 2
 #: Random splits of the cross-validation over failures.
 REPEATS = 20
+#: The screen's points in the order a time budget buys them, farthest from
+#: the calibrated baseline first (it has bent its parameters towards what the
+#: missing effect does).
+SCREEN_ORDER = tuple(reversed(SCREEN_OFFSETS))
 
 
 @dataclass
 class CandidatesStep:
-    """Step 4: the candidates, screened and refined (:func:`candidates_step`)."""
+    """Step 4: the candidates, screened and refined (:func:`candidates_step`).
+
+    ``phases`` says how the runs were spent: one dict per phase (``step``,
+    ``runs`` computed, ``seconds`` of wall clock, ``candidates`` it served).
+    """
 
     candidates: list
     screened: dict
     refined: list
     notes: list
+    phases: list = field(default_factory=list)
 
 
 def _propose(area, found):
@@ -77,6 +88,80 @@ def _propose(area, found):
     ]
 
 
+class _Phases:
+    """Runs computed and wall-clock seconds of each phase of step 4 (runs
+    counted by the runner's ``ran``, 0 for a runner that has none)."""
+
+    def __init__(self, runner):
+        self.runner = runner
+        self.rows = []
+
+    def _ran(self):
+        return getattr(self.runner, "ran", 0)
+
+    def start(self, step):
+        self._open = (step, self._ran(), time.perf_counter(), [])
+        return self._open[3]
+
+    def end(self):
+        step, ran, t0, served = self._open
+        runs = self._ran() - ran
+        if runs or served:
+            self.rows.append(
+                {
+                    "step": step,
+                    "runs": runs,
+                    "seconds": time.perf_counter() - t0,
+                    "candidates": len(served),
+                }
+            )
+
+
+def _screen(runner, cands, base, clock, keep, cap, phases):
+    """The screen of every candidate at the points of :data:`SCREEN_OFFSETS`,
+    bought round by round, farthest point first (:data:`SCREEN_ORDER`): the
+    first round always, each further one when it and ``keep`` runs for the
+    local searches still fit the time budget (measured on the runs so far,
+    the last round's candidate runs among them). Returns ``(screened,
+    offsets done)``, each candidate's points in the order of
+    :data:`SCREEN_OFFSETS`."""
+    i0, j0 = base.point["index"]
+    n_i, n_j = len(N_VALUES), len(ICR_VALUES)
+
+    def index(c, off):
+        di, dj = off
+        i = min(max(i0 + di * c.lengthens, 0), n_i - 1)
+        j = min(max(j0 + dj * c.lengthens, 0), n_j - 1)
+        return (c.screen, i, j, c.variant)
+
+    found, done = {}, []
+    for r, off in enumerate(SCREEN_ORDER):
+        jobs = {}
+        for c in cands:
+            idx = index(c, off)
+            if (c.label, idx) not in found:
+                jobs.setdefault((c.label, idx), (c, idx))
+        if r and clock.affordable(runner) < len(jobs) + keep:
+            break
+        served = phases.start(f"screen at {off} (n, i_cr) steps")
+        served.extend(jobs)
+        results = runner.run(
+            [grid_job(i, j, (c.spec(s, t),), cap) for c, (s, i, j, t) in jobs.values()]
+        )
+        for key, res in zip(jobs, results, strict=True):
+            found[key] = mark_runaway(res, cap)
+        phases.end()
+        done.append(off)
+    screened = {}
+    for c in cands:
+        points = screened.setdefault(c.label, {})
+        for off in SCREEN_OFFSETS:
+            idx = index(c, off)
+            if off in done and idx not in points:
+                points[idx] = found[(c.label, idx)]
+    return screened, tuple(off for off in SCREEN_OFFSETS if off in done)
+
+
 def candidates_step(
     runner,
     area,
@@ -88,21 +173,36 @@ def candidates_step(
     min_refine=MIN_REFINE,
     refine_budget=16,
 ):
-    """Step 4: propose the candidates, screen each at its middle strength, and
-    refine the most promising by a local search
-    (:func:`~.local_search.compass`) while the time budget lasts."""
+    """Step 4: propose the candidates, screen them and refine them by local
+    searches (:func:`~.local_search.compass`) while the time budget lasts.
+
+    In order:
+
+    1. the screen (:func:`_screen`), its farthest point for every candidate
+       whatever the budget, the nearer ones as they fit;
+    2. the local search of every candidate that beat the calibrated baseline
+       in the screen and of the best ``min_refine`` screened (at most
+       ``refine``), best screened first, ``refine_budget`` runs each;
+    3. under a time budget, with time left: the local search of every other
+       candidate, in the same order, so that none is dismissed on its screen
+       alone;
+    4. under a time budget, with time still left: the refined candidates
+       again, best first, now with ``n`` free as well (strength, ``n`` and
+       ``i_cr`` fitted together).
+
+    Without a time budget (``clock.deadline`` None) only 1 and 2 run, all of
+    them.
+    """
     notes = []
     cands = _propose(area, found)
-    i0, j0 = base.point["index"]
     # a candidate run whose flow is still moving long after the calibrated
     # baseline's has come to rest is running away: it is stopped and left out
     cap = time_cap(base.result)
-    screened = {}
-    jobs = []
+    phases = _Phases(runner)
     # the screen leaves time for the local searches of ``min_refine``
-    # candidates, or is cut to its last points
+    # candidates, or is cut to its farthest points
     keep = max(1, min_refine) * refine_budget
-    offsets = screen_offsets(clock.affordable(runner), len(cands), keep)
+    screened, offsets = _screen(runner, cands, base, clock, keep, cap, phases)
     if offsets != SCREEN_OFFSETS:
         notes.append(
             f"time budget: every candidate screened at {len(offsets)} point(s) "
@@ -110,51 +210,65 @@ def candidates_step(
             + ", ".join(f"({di}, {dj})" for di, dj in offsets)
             + ")"
         )
-    n_i, n_j = len(N_VALUES), len(ICR_VALUES)
-    for c in cands:
-        for di, dj in offsets:
-            i = min(max(i0 + di * c.lengthens, 0), n_i - 1)
-            j = min(max(j0 + dj * c.lengthens, 0), n_j - 1)
-            jobs.append((c, (c.screen, i, j, c.variant)))
-    jobs = list({(c.label, idx): (c, idx) for c, idx in jobs}.values())
-    results = runner.run(
-        [grid_job(i, j, (c.spec(s, t),), cap) for c, (s, i, j, t) in jobs]
-    )
-    for (c, idx), res in zip(jobs, results, strict=True):
-        screened.setdefault(c.label, {})[idx] = mark_runaway(res, cap)
-    order = sorted(
-        cands,
-        key=lambda c: -max(counted_accuracy(r) for r in screened[c.label].values()),
-    )
-    # refine, best screened first, every candidate that beat the baseline in
-    # the screen and the best ``min_refine`` (at most ``refine``), each with
-    # the same budget, while the time budget lasts
+
+    def best_of(c):
+        return max(counted_accuracy(r) for r in screened[c.label].values())
+
+    order = sorted(cands, key=lambda c: -best_of(c))
     base_acc = counted_accuracy(base.result)
     promising = [
-        c
-        for k, c in enumerate(order)
-        if k < min_refine
-        or max(counted_accuracy(r) for r in screened[c.label].values()) > base_acc
+        c for k, c in enumerate(order) if k < min_refine or best_of(c) > base_acc
     ]
     if refine is not None:
         promising = promising[:refine]
     refined = []
-    for c in promising:
+
+    def search(c, **kw):
         left = clock.affordable(runner)
         if left < 2:
+            return False
+        pts = screened[c.label]
+        top = max(pts, key=lambda p: counted_accuracy(pts[p]))
+        pts.update(compass(runner, c, top, min(refine_budget, left), pts, cap, **kw))
+        return True
+
+    served = phases.start("local search of the promising candidates")
+    for c in promising:
+        if not search(c):
             notes.append(
                 f"time budget spent: {len(refined)} of {len(promising)} promising "
                 "candidates refined"
             )
             break
-        top = max(
-            screened[c.label], key=lambda p: counted_accuracy(screened[c.label][p])
-        )
-        screened[c.label].update(
-            compass(runner, c, top, min(refine_budget, left), screened[c.label], cap)
-        )
         refined.append(c.label)
-    return CandidatesStep(cands, screened, refined, notes)
+        served.append(c.label)
+    phases.end()
+    if getattr(clock, "deadline", None) is not None:
+        limit = len(cands) if refine is None else refine
+        served = phases.start("local search of the other candidates")
+        for c in order:
+            if c.label in refined:
+                continue
+            if len(refined) >= limit or not search(c):
+                break
+            refined.append(c.label)
+            served.append(c.label)
+        phases.end()
+        served = phases.start("joint search with n free")
+        for c in sorted(
+            (c for c in cands if c.label in refined), key=lambda c: -best_of(c)
+        ):
+            if not search(c, free_n=True):
+                break
+            served.append(c.label)
+        phases.end()
+        left = [c.label for c in cands if c.label not in refined]
+        if left:
+            notes.append(
+                f"time budget: {len(left)} of {len(cands)} candidates judged on "
+                "their screen alone (no local search): " + ", ".join(left)
+            )
+    return CandidatesStep(cands, screened, refined, notes, phases.rows)
 
 
 @dataclass
@@ -173,7 +287,9 @@ def cross_validation_step(
     area, base, found, screen, *, folds=5, repeats=REPEATS, seed=0
 ):
     """Step 5: the candidates' families cross-validated over failures against
-    the baseline's, ranked (significant first, then by gain), and the verdict."""
+    the baseline's, ranked (significant first, then by gain), and the verdict
+    (:func:`verdict`; a baseline calibration the time budget cut makes a
+    signal alone inconclusive)."""
     notes = []
     baseline, best_pt, base_res = base.family, base.point, base.result
     for fam_results in [
@@ -251,7 +367,9 @@ def cross_validation_step(
             ),
         )
     )
-    found_verdict = verdict(records, found.signals)
+    found_verdict = verdict(
+        records, found.signals, calibration_cut=getattr(base, "cut", False)
+    )
     return CrossValidationStep(
         records, found_verdict, families, len(split[0]) if split else 0, notes
     )
@@ -278,8 +396,24 @@ def _candidate_family(c, baseline, screened):
     return fam, runaways
 
 
-def verdict(candidates, signals):
-    """The missing effect (a significant candidate) or an unexplained signal."""
+def verdict(candidates, signals, *, calibration_cut=False):
+    """The missing effect (a significant candidate) or an unexplained signal.
+
+    A strong signal with no significant candidate is a cue to write an
+    effect, unless the baseline calibration was cut short by the time budget
+    (``calibration_cut``): its errors may then be those of a mis-set ``n`` or
+    ``i_cr``, and the verdict is inconclusive (no covariate named).
+
+    Examples
+    --------
+    >>> strong = [{"covariate": "wetness", "strong": True, "direction": "wet runs long",
+    ...            "effect_size": 0.8, "statistic": "smd"}]
+    >>> verdict([], strong)["covariate"]
+    'wetness'
+    >>> v = verdict([], strong, calibration_cut=True)
+    >>> v["covariate"], v["unexplained_signals"], v["text"][:12]
+    (None, ['wetness'], 'inconclusive')
+    """
     sig = [c for c in candidates if c["significant"]]
     strong = [s for s in signals if s["strong"]]
     if sig:
@@ -303,6 +437,20 @@ def verdict(candidates, signals):
     for s in strong:
         if s["covariate"] in ("volume",):
             continue
+        if calibration_cut:
+            return {
+                "missing_effect": None,
+                "covariate": None,
+                "spec": None,
+                "cv_gain": None,
+                "text": (
+                    f"inconclusive: a strong signal on {s['covariate']} "
+                    f"({s['direction']}), but the time budget cut the baseline "
+                    "calibration short, so a mis-set n or i_cr may be what it "
+                    "shows; run again with more --minutes"
+                ),
+                "unexplained_signals": [x["covariate"] for x in strong],
+            }
         return {
             "missing_effect": None,
             "covariate": s["covariate"],

@@ -15,18 +15,21 @@ Dask when it has a client):
    null maps of the neighbouring grid points (:mod:`.error_maps`).
 4. **Candidates** (:func:`~.candidate_steps.candidates_step` ->
    :class:`~.candidate_steps.CandidatesStep`, :mod:`.candidates`): every
-   built-in effect on every compatible covariate, screened at its middle
-   strength at the baseline's ``n`` and ``i_cr`` moved against what the
-   effect does (the calibrated baseline has bent it towards the effect, see
-   :data:`~.candidates.SCREEN_OFFSETS`); the most promising (those that beat
-   the baseline in the screen, and the best :data:`~.candidate_steps.
-   MIN_REFINE` screened in any case; at most ``refine``, as the time budget
-   allows) get a local search by single steps
+   effect that describes itself on every compatible covariate, screened at
+   its middle strength at the baseline's ``n`` and ``i_cr`` moved against
+   what the effect does (the calibrated baseline has bent it towards the
+   effect, see :data:`~.candidates.SCREEN_OFFSETS`); the most promising
+   (those that beat the baseline in the screen, and the best
+   :data:`~.candidate_steps.MIN_REFINE` screened in any case; at most
+   ``refine``) get a local search by single steps
    (:func:`~.local_search.compass`): over (strength, i_cr), diagonals
    included, and one step of the wet threshold (a continuous covariate's)
    either side; ``n`` stays at the screen point's. Under a time budget
-   (``minutes``) the screen is cut to its farthest points so that the local
-   searches keep their runs (:func:`~.local_search.screen_offsets`).
+   (``minutes``) the screen is bought round by round, farthest point first,
+   while the local searches keep their runs, and the time left after the
+   promising candidates goes to the local search of every other candidate,
+   then to a search of the refined ones with ``n`` free: the whole budget
+   is spent, and ``Diagnosis.budget`` says on what.
 5. **Cross-validation over failures** of every candidate against the
    baseline, and the verdict (:func:`~.candidate_steps.
    cross_validation_step` -> :class:`~.candidate_steps.CrossValidationStep`).
@@ -91,6 +94,11 @@ class Diagnosis:
     seconds: float
     families: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    #: How the runs and the time were spent: ``minutes`` (the budget, None
+    #: without one), ``workers``, ``candidates``, ``refined`` and
+    #: ``phases``, one row a phase (``step``, ``runs`` computed, ``seconds``,
+    #: ``candidates`` it served).
+    budget: dict = field(default_factory=dict)
 
     @property
     def baseline_result(self):
@@ -125,6 +133,7 @@ class Diagnosis:
                 "seconds": self.seconds,
                 "per_failure": self.baseline_result["per_failure"],
                 "notes": self.notes,
+                "budget": self.budget,
             }
         )
 
@@ -196,9 +205,26 @@ def diagnose(
         min_refine=min_refine,
         refine_budget=refine_budget,
     )
+    t_cv = time.perf_counter()
     cv = cross_validation_step(
         area, base, found, screen, folds=folds, repeats=repeats, seed=seed
     )
+    budget = {
+        "minutes": minutes,
+        "workers": clock.workers,
+        "candidates": len(screen.candidates),
+        "refined": len(screen.refined),
+        "phases": [
+            base.phase,
+            *screen.phases,
+            {
+                "step": "cross-validation and verdict",
+                "runs": 0,
+                "seconds": time.perf_counter() - t_cv,
+                "candidates": len(screen.candidates),
+            },
+        ],
+    }
     return Diagnosis(
         area=area,
         baseline=base.family,
@@ -214,6 +240,7 @@ def diagnose(
         seconds=time.perf_counter() - t0,
         families=cv.families,
         notes=[*base.notes, *screen.notes, *cv.notes],
+        budget=budget,
     )
 
 
@@ -224,6 +251,10 @@ class BaselineStep:
     family: Family
     best: int
     notes: list
+    #: Runs and seconds it took (a row of ``Diagnosis.budget["phases"]``).
+    phase: dict = field(default_factory=dict)
+    #: Whether the time budget stopped it before its own budget.
+    cut: bool = False
 
     @property
     def point(self):
@@ -254,7 +285,14 @@ def calibrate_step(runner, area, clock, *, budget=BASELINE_BUDGET):
             stopped.append(True)
         return bool(stopped)
 
+    t0, ran = time.perf_counter(), runner.ran
     family = calibrate_baseline(runner, budget=budget, stop=out_of_time)
+    phase = {
+        "step": "baseline calibration",
+        "runs": runner.ran - ran,
+        "seconds": time.perf_counter() - t0,
+        "candidates": 0,
+    }
     notes = []
     if stopped:
         notes.append(
@@ -267,7 +305,7 @@ def calibrate_step(runner, area, clock, *, budget=BASELINE_BUDGET):
             f"no baseline run came to rest within max_time "
             f"({len(family.points)} runs): the baseline is a moving flow's map"
         )
-    return BaselineStep(family, best, notes)
+    return BaselineStep(family, best, notes, phase, bool(stopped))
 
 
 @dataclass

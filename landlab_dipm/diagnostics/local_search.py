@@ -3,8 +3,7 @@
 :func:`compass` is step 4's local search of a candidate (a hill climb,
 :func:`~landlab_dipm.study_search.hill_climb`, over strength, i_cr and the
 wet threshold); :func:`time_cap` and :func:`mark_runaway` stop the runs that
-run away; :class:`Clock` and :func:`screen_offsets` fit the screen and the
-searches into a time budget.
+run away; :class:`Clock` says how many more runs fit in the time budget.
 """
 
 import math
@@ -12,16 +11,14 @@ import time
 
 from ..study_search import grid_neighbours, hill_climb
 from .calibration import counted_accuracy, grid_job
-from .candidates import ICR_VALUES, N_VALUES, SCREEN_OFFSETS
+from .candidates import ICR_VALUES, N_VALUES
 
 __all__ = [
-    "CANDIDATE_RUN_COST",
     "Clock",
     "MIN_CAP_S",
     "RUNAWAY_FACTOR",
     "compass",
     "mark_runaway",
-    "screen_offsets",
     "time_cap",
 ]
 
@@ -31,9 +28,9 @@ def _steps(p, q):
     return sum(abs(a - b) for a, b in zip(p, q, strict=True))
 
 
-def compass(runner, cand, start, budget, known=None, max_time=None):
+def compass(runner, cand, start, budget, known=None, max_time=None, *, free_n=False):
     """Local search over (strength, i_cr[, variant]) indices from ``start``
-    (n fixed).
+    (n fixed unless ``free_n``).
 
     Points are ``(strength, n, i_cr, variant)`` indices. Each round polls the
     8 neighbours of the best point in the (strength, i_cr) plane, diagonals
@@ -42,9 +39,12 @@ def compass(runner, cand, start, budget, known=None, max_time=None):
     A candidate with variants of a setting (the wet threshold of a
     continuous covariate, :attr:`~.candidates.Candidate.variants`) is also
     polled one variant either side. It moves to the best of them if that is
-    better and stops when none is or ``budget`` runs are spent. ``known``
-    points (already run) are not run again nor counted. Returns ``{index:
-    result}`` of every point it ran or knew.
+    better and stops when none is or ``budget`` runs are spent. With
+    ``free_n`` it also polls one step of ``n`` either side, so that the
+    strength, i_cr and n are fitted together (the time budget's last phase,
+    :func:`~.candidate_steps.candidates_step`). ``known`` points (already
+    run) are not run again nor counted. Returns ``{index: result}`` of every
+    point it ran or knew.
     """
     shape = (len(cand.levels), len(N_VALUES), len(ICR_VALUES), len(cand.variants))
 
@@ -66,6 +66,8 @@ def compass(runner, cand, start, budget, known=None, max_time=None):
     def neighbours(here):
         polls = grid_neighbours(here, shape, dims=(0, 2), diagonal=True)
         polls += grid_neighbours(here, shape, dims=(3,))
+        if free_n:
+            polls += grid_neighbours(here, shape, dims=(1,))
         # the axis moves first, so that a cut budget keeps them
         return sorted(polls, key=lambda q: _steps(q, here))
 
@@ -110,40 +112,6 @@ def mark_runaway(result, cap):
     if cap is not None and not result.get("at_rest", True):
         result["runaway"] = True
     return result
-
-
-#: Cost of a candidate run in baseline runs, for the time budget's screen:
-#: effects that lengthen the runouts run longer than the baseline runs the
-#: clock has measured so far. On horonai (8.5 min) a screen at three points
-#: sized at the baseline's run time left 13 runs of the 32 it meant to keep
-#: for the local searches (50 runs in all), so candidate runs cost about 1.5
-#: baseline runs there; 2 leaves a margin.
-CANDIDATE_RUN_COST = 2.0
-
-
-def screen_offsets(affordable, n_candidates, keep, offsets=SCREEN_OFFSETS):
-    """The screen points that fit in ``affordable`` baseline runs.
-
-    Every candidate is screened at every point of ``offsets`` (nearest the
-    baseline first) when that and ``keep`` runs for the local searches fit,
-    at :data:`CANDIDATE_RUN_COST` baseline runs each; otherwise the nearest
-    points are dropped, down to the last one.
-
-    Examples
-    --------
-    >>> screen_offsets(10**9, 8, 32) == SCREEN_OFFSETS
-    True
-    >>> screen_offsets(100, 8, 32)  # 2 x (2 x 8 + 32) = 96 fits
-    ((4, 0), (0, 4))
-    >>> screen_offsets(0, 8, 32)
-    ((0, 4),)
-    """
-    offsets = tuple(offsets)
-    while len(offsets) > 1 and affordable < CANDIDATE_RUN_COST * (
-        len(offsets) * n_candidates + keep
-    ):
-        offsets = offsets[1:]
-    return offsets
 
 
 class Clock:

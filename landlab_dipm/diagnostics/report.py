@@ -338,8 +338,36 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
     ]
     if budget_note:
         lines.append(budget_note)
+    lines += _budget_lines(data.get("budget") or {})
     lines.append("")
     return "\n".join(lines)
+
+
+def _budget_lines(budget):
+    """How the runs and the minutes were spent, a table row a phase."""
+    phases = budget.get("phases") or []
+    if not phases:
+        return []
+    limit = budget.get("minutes")
+    lines = [
+        "",
+        (
+            f"Time budget {limit:g} min on {budget['workers']} worker(s)"
+            if limit is not None
+            else f"No time budget ({budget['workers']} worker(s))"
+        )
+        + f"; {budget['refined']} of {budget['candidates']} candidates got a "
+        "local search. How it was spent:",
+        "",
+        "| step | runs computed | minutes | candidates |",
+        "|---|---|---|---|",
+    ]
+    for row in phases:
+        lines.append(
+            f"| {row['step']} | {row['runs']} | {row['seconds'] / 60:.1f} | "
+            f"{row['candidates'] or ''} |"
+        )
+    return lines
 
 
 def write_comparison(out_dir, comp, *, force=False):
