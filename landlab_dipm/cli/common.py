@@ -70,18 +70,12 @@ def add_parameter_options(ap, names, *, type=float, metavar=None, help=None):
     for name in names:
         param = MODEL[name]
         text = param.describe() if help is None else help(param)
-        ap.add_argument(
-            flag(name), dest=name, type=type, default=None, metavar=metavar, help=text
-        )
+        # an alias parses exactly as the flag does
+        parsing = {"dest": name, "type": type, "default": None, "metavar": metavar}
+        ap.add_argument(flag(name), help=text, **parsing)
         for alias in param.aliases:
             action = ap.add_argument(
-                alias,
-                dest=name,
-                type=type,
-                default=None,
-                metavar=metavar,
-                action=_DeprecatedAlias,
-                help=argparse.SUPPRESS,
+                alias, action=_DeprecatedAlias, help=argparse.SUPPRESS, **parsing
             )
             action.metavar_flag = flag(name)
 
