@@ -7,6 +7,7 @@ parameters come from :mod:`landlab_dipm.parameters`.
 """
 
 import math
+import operator
 from collections.abc import Mapping
 
 import numba
@@ -75,6 +76,11 @@ def _positive(name, value, *, allow_zero=False):
         bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be finite and {bound}, got {value!r}")
     return v
+
+
+def _read_only(attribute, doc):
+    """A read-only property giving ``self.<attribute>``, documented by ``doc``."""
+    return property(operator.attrgetter(attribute), doc=doc)
 
 
 class DepthIntegratedParticleMethod(Component):
@@ -699,44 +705,32 @@ class DepthIntegratedParticleMethod(Component):
         self._n_codes = u.shape[0]
 
     # ------------------------------------------------------------------
-    @property
-    def particles(self):
-        """The :class:`~landlab_dipm.particles.ParticleState` (live)."""
-        return self._p
-
-    @property
-    def tracks(self):
-        """The :class:`~landlab_dipm.tracks.TrackRecorder`."""
-        return self._tracks
-
-    @property
-    def time(self):
-        """Simulated time (s)."""
-        return self._time
-
-    @property
-    def n_steps(self):
-        """Internal time steps taken."""
-        return self._n_steps
-
-    @property
-    def neighbour_rebuilds(self):
+    # read-only views of the state
+    particles = _read_only(
+        "_p", "The :class:`~landlab_dipm.particles.ParticleState` (live)."
+    )
+    tracks = _read_only("_tracks", "The :class:`~landlab_dipm.tracks.TrackRecorder`.")
+    time = _read_only("_time", "Simulated time (s).")
+    n_steps = _read_only("_n_steps", "Internal time steps taken.")
+    neighbour_rebuilds = _read_only(
+        "_n_rebuilds",
         """Times the neighbour list (and the cell order) has been rebuilt.
 
         ``neighbour_rebuilds / n_steps`` is the rebuild rate; the list is
         built once more at the start, before the first step.
-        """
-        return self._n_rebuilds
-
-    @property
-    def skipped_column_steps(self):
-        """Column-steps skipped because the column and its neighbours rested."""
-        return self._skipped
-
-    @property
-    def at_rest(self):
-        """True once no column moves faster than ``rest_speed``."""
-        return self._at_rest
+        """,
+    )
+    skipped_column_steps = _read_only(
+        "_skipped", "Column-steps skipped because the column and its neighbours rested."
+    )
+    at_rest = _read_only(
+        "_at_rest", "True once no column moves faster than ``rest_speed``."
+    )
+    released_volume = _read_only(
+        "_initial_volume", "Volume of all columns at the start (m3)."
+    )
+    spacing = _read_only("_d0", "Particle spacing ``d0`` (m).")
+    effects = _read_only("_effects", "The effects applied before every step.")
 
     @property
     def outflow_volume(self):
@@ -757,11 +751,6 @@ class DepthIntegratedParticleMethod(Component):
     def removed_by_kind(self):
         """Columns removed by boundary: ``{"grid_edge": .., "nodata": ..}``."""
         return dict(self._removed)
-
-    @property
-    def released_volume(self):
-        """Volume of all columns at the start (m3)."""
-        return self._initial_volume
 
     def mass_balance(self):
         """Where the released volume is now (m3).
@@ -806,16 +795,6 @@ class DepthIntegratedParticleMethod(Component):
                 residual / (released + self._gained) if released > 0 else 0.0
             ),
         }
-
-    @property
-    def spacing(self):
-        """Particle spacing ``d0`` (m)."""
-        return self._d0
-
-    @property
-    def effects(self):
-        """The effects applied before every step."""
-        return self._effects
 
     @property
     def parameters(self):
