@@ -115,15 +115,14 @@ def _table(records):
     rows = [head]
     for r in records:
         v = r["verdict"]
-        said = (
-            f"{v['missing_effect']} on {v['covariate']}"
-            if v["missing_effect"]
-            else (
-                "write an effect on " + ", ".join(r["unexplained_signals"])
-                if r["unexplained_signals"]
-                else "nothing found"
-            )
-        )
+        if v["missing_effect"]:
+            said = f"{v['missing_effect']} on {v['covariate']}"
+        elif v["covariate"]:
+            said = "write an effect on " + ", ".join(r["unexplained_signals"])
+        elif r["unexplained_signals"]:
+            said = "inconclusive (" + ", ".join(r["unexplained_signals"]) + ")"
+        else:
+            said = "nothing found"
         ext = r.get("extended_accuracy")
         rec = r.get("gap_recovered")
         minutes = r["diagnose_minutes"] + r.get("compare_minutes", 0.0)
