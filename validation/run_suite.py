@@ -85,6 +85,7 @@ def run_area(folder, name, extra=()):
         "diagnose_runs": diag.get("runs"),
         "diagnose_minutes": round(t_diag / 60, 2),
         "notes": diag.get("notes", []),
+        "budget": diag.get("budget", {}),
     }
     gap = record["truth_accuracy"] - base
     record["gap_points"] = round(gap, 2)

@@ -149,9 +149,11 @@ def main(argv=None, prog=PROG):
         "--minutes",
         type=float,
         default=8.5,
-        help="time budget: the screen is cut and candidate refinement stops "
-        "when they no longer fit (default 8.5; every candidate is screened at "
-        "one point at least, and the report takes some seconds more)",
+        help="time budget (default 8.5): the screen is bought point by point "
+        "and the candidates' local searches run while they fit, the promising "
+        "first, then every other, then with n free; every candidate is "
+        "screened at one point at least, diagnosis.md's Budget table says how "
+        "the time went, and the report takes some seconds more",
     )
     args = ap.parse_args(argv)
     if args.folds < 2:
