@@ -15,6 +15,7 @@ from .candidates import (
     ICR_VALUES,
     N_VALUES,
     SCREEN_OFFSETS,
+    SIGNIFICANCE,
     Family,
     cross_validate,
     make_folds,
@@ -473,7 +474,37 @@ def verdict(candidates, signals, *, calibration_cut=False):
         "covariate": None,
         "spec": None,
         "cv_gain": None,
-        "text": "nothing found: no candidate helps on held-out failures and no "
-        "covariate signal stands out from what a mis-set n or i_cr produces",
+        "text": "nothing found: "
+        + _near_miss(candidates)
+        + " and no covariate signal stands out from what a mis-set n or i_cr "
+        "produces",
         "unexplained_signals": [],
     }
+
+
+def _near_miss(candidates):
+    """What the best candidate that is not significant gained, against the
+    bar it missed (:data:`~.candidates.SIGNIFICANCE`); or that none helped.
+
+    Examples
+    --------
+    >>> _near_miss([{"label": "bed_entrainment x soil_depth", "cv_gain": 1.6,
+    ...              "positive_folds": 0.74, "p_value": 0.08}])[:58]
+    'no candidate passes on held-out failures (the best, bed_en'
+    >>> _near_miss([{"label": "x", "cv_gain": -0.3}])
+    'no candidate helps on held-out failures'
+    """
+    top = candidates[0] if candidates else None
+    if top is None or not (top.get("cv_gain") or 0.0) > 0.0:
+        return "no candidate helps on held-out failures"
+    bar = SIGNIFICANCE
+    folds = top.get("positive_folds")
+    p = top.get("p_value")
+    return (
+        f"no candidate passes on held-out failures (the best, {top['label']}, "
+        f"gains {top['cv_gain']:+.1f} points cross-validated over failures"
+        + ("" if folds is None else f", in {folds:.0%} of folds")
+        + ("" if p is None or p != p else f", p {p:.2g}")
+        + f"; a candidate counts above +{bar['min_gain']:g} points, in "
+        f"{bar['positive_folds']:.0%} of folds, p < {bar['p']:g})"
+    )
