@@ -145,7 +145,7 @@ def _screen(runner, cands, base, clock, keep, cap, phases):
         if r and clock.affordable(runner) < len(jobs) + keep:
             break
         served = phases.start(f"screen at {off} (n, i_cr) steps")
-        served.extend(jobs)
+        served.extend(dict.fromkeys(label for label, _ in jobs))
         results = runner.run(
             [grid_job(i, j, (c.spec(s, t),), cap) for c, (s, i, j, t) in jobs.values()]
         )

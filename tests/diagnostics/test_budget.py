@@ -135,6 +135,8 @@ def test_a_budget_buys_the_farthest_screen_point_first_and_cuts_the_rest(cands):
     ] * 3
     assert any("screened at 1 point(s)" in n for n in step.notes)
     assert runner.ran <= 8
+    # the screen's row counts candidates served, the search's the one refined
+    assert [(r["runs"], r["candidates"]) for r in step.phases] == [(3, 3), (5, 1)]
 
 
 def test_time_left_goes_to_every_candidate_then_to_n(cands):
