@@ -7,7 +7,6 @@ baseline on held-out failures and gives the verdict. Each returns a
 dataclass; :func:`~.diagnose.diagnose` chains them after steps 1 to 3.
 """
 
-import time
 from dataclasses import dataclass, field
 
 from .calibration import counted_accuracy, grid_job
@@ -21,7 +20,7 @@ from .candidates import (
     make_folds,
     propose_candidates,
 )
-from .local_search import compass, mark_runaway, time_cap
+from .local_search import PhaseLog, compass, mark_runaway, time_cap
 from .runs import add_partition
 from .terrain import DERIVED_UNITS
 
@@ -89,35 +88,6 @@ def _propose(area, found):
     ]
 
 
-class _Phases:
-    """Runs computed and wall-clock seconds of each phase of step 4 (runs
-    counted by the runner's ``ran``, 0 for a runner that has none)."""
-
-    def __init__(self, runner):
-        self.runner = runner
-        self.rows = []
-
-    def _ran(self):
-        return getattr(self.runner, "ran", 0)
-
-    def start(self, step):
-        self._open = (step, self._ran(), time.perf_counter(), [])
-        return self._open[3]
-
-    def end(self):
-        step, ran, t0, served = self._open
-        runs = self._ran() - ran
-        if runs or served:
-            self.rows.append(
-                {
-                    "step": step,
-                    "runs": runs,
-                    "seconds": time.perf_counter() - t0,
-                    "candidates": len(served),
-                }
-            )
-
-
 def _screen(runner, cands, base, clock, keep, cap, phases):
     """The screen of every candidate at the points of :data:`SCREEN_OFFSETS`,
     bought round by round, farthest point first (:data:`SCREEN_ORDER`): the
@@ -144,14 +114,16 @@ def _screen(runner, cands, base, clock, keep, cap, phases):
                 jobs.setdefault((c.label, idx), (c, idx))
         if r and clock.affordable(runner) < len(jobs) + keep:
             break
-        served = phases.start(f"screen at {off} (n, i_cr) steps")
-        served.extend(dict.fromkeys(label for label, _ in jobs))
-        results = runner.run(
-            [grid_job(i, j, (c.spec(s, t),), cap) for c, (s, i, j, t) in jobs.values()]
-        )
+        with phases.phase(f"screen at {off} (n, i_cr) steps") as served:
+            served.extend(dict.fromkeys(label for label, _ in jobs))
+            results = runner.run(
+                [
+                    grid_job(i, j, (c.spec(s, t),), cap)
+                    for c, (s, i, j, t) in jobs.values()
+                ]
+            )
         for key, res in zip(jobs, results, strict=True):
             found[key] = mark_runaway(res, cap)
-        phases.end()
         done.append(off)
     screened = {}
     for c in cands:
@@ -199,7 +171,7 @@ def candidates_step(
     # a candidate run whose flow is still moving long after the calibrated
     # baseline's has come to rest is running away: it is stopped and left out
     cap = time_cap(base.result)
-    phases = _Phases(runner)
+    phases = PhaseLog(runner)
     # the screen leaves time for the local searches of ``min_refine``
     # candidates, or is cut to its farthest points
     keep = max(1, min_refine) * refine_budget
@@ -233,36 +205,33 @@ def candidates_step(
         pts.update(compass(runner, c, top, min(refine_budget, left), pts, cap, **kw))
         return True
 
-    served = phases.start("local search of the promising candidates")
-    for c in promising:
-        if not search(c):
-            notes.append(
-                f"time budget spent: {len(refined)} of {len(promising)} promising "
-                "candidates refined"
-            )
-            break
-        refined.append(c.label)
-        served.append(c.label)
-    phases.end()
-    if getattr(clock, "deadline", None) is not None:
-        limit = len(cands) if refine is None else refine
-        served = phases.start("local search of the other candidates")
-        for c in order:
-            if c.label in refined:
-                continue
-            if len(refined) >= limit or not search(c):
+    with phases.phase("local search of the promising candidates") as served:
+        for c in promising:
+            if not search(c):
+                notes.append(
+                    f"time budget spent: {len(refined)} of {len(promising)} "
+                    "promising candidates refined"
+                )
                 break
             refined.append(c.label)
             served.append(c.label)
-        phases.end()
-        served = phases.start("joint search with n free")
-        for c in sorted(
-            (c for c in cands if c.label in refined), key=lambda c: -best_of(c)
-        ):
-            if not search(c, free_n=True):
-                break
-            served.append(c.label)
-        phases.end()
+    if clock.deadline is not None:
+        limit = len(cands) if refine is None else refine
+        with phases.phase("local search of the other candidates") as served:
+            for c in order:
+                if c.label in refined:
+                    continue
+                if len(refined) >= limit or not search(c):
+                    break
+                refined.append(c.label)
+                served.append(c.label)
+        with phases.phase("joint search with n free") as served:
+            for c in sorted(
+                (c for c in cands if c.label in refined), key=lambda c: -best_of(c)
+            ):
+                if not search(c, free_n=True):
+                    break
+                served.append(c.label)
         left = [c.label for c in cands if c.label not in refined]
         if left:
             notes.append(
@@ -368,9 +337,7 @@ def cross_validation_step(
             ),
         )
     )
-    found_verdict = verdict(
-        records, found.signals, calibration_cut=getattr(base, "cut", False)
-    )
+    found_verdict = verdict(records, found.signals, calibration_cut=base.cut)
     return CrossValidationStep(
         records, found_verdict, families, len(split[0]) if split else 0, notes
     )

@@ -54,7 +54,7 @@ from .error_maps import (
     null_maps,
     run_error_map,
 )
-from .local_search import Clock
+from .local_search import Clock, PhaseLog
 from .runs import load_for_run
 from .signals import covariate_signals
 
@@ -205,25 +205,17 @@ def diagnose(
         min_refine=min_refine,
         refine_budget=refine_budget,
     )
-    t_cv = time.perf_counter()
-    cv = cross_validation_step(
-        area, base, found, screen, folds=folds, repeats=repeats, seed=seed
-    )
+    log = PhaseLog(runner)
+    with log.phase("cross-validation and verdict", candidates=len(screen.candidates)):
+        cv = cross_validation_step(
+            area, base, found, screen, folds=folds, repeats=repeats, seed=seed
+        )
     budget = {
         "minutes": minutes,
         "workers": clock.workers,
         "candidates": len(screen.candidates),
         "refined": len(screen.refined),
-        "phases": [
-            base.phase,
-            *screen.phases,
-            {
-                "step": "cross-validation and verdict",
-                "runs": 0,
-                "seconds": time.perf_counter() - t_cv,
-                "candidates": len(screen.candidates),
-            },
-        ],
+        "phases": [*base.phases, *screen.phases, *log.rows],
     }
     return Diagnosis(
         area=area,
@@ -251,8 +243,8 @@ class BaselineStep:
     family: Family
     best: int
     notes: list
-    #: Runs and seconds it took (a row of ``Diagnosis.budget["phases"]``).
-    phase: dict = field(default_factory=dict)
+    #: Runs and seconds it took (rows of ``Diagnosis.budget["phases"]``).
+    phases: list = field(default_factory=list)
     #: Whether the time budget stopped it before its own budget.
     cut: bool = False
 
@@ -285,14 +277,9 @@ def calibrate_step(runner, area, clock, *, budget=BASELINE_BUDGET):
             stopped.append(True)
         return bool(stopped)
 
-    t0, ran = time.perf_counter(), runner.ran
-    family = calibrate_baseline(runner, budget=budget, stop=out_of_time)
-    phase = {
-        "step": "baseline calibration",
-        "runs": runner.ran - ran,
-        "seconds": time.perf_counter() - t0,
-        "candidates": 0,
-    }
+    log = PhaseLog(runner)
+    with log.phase("baseline calibration", always=True):
+        family = calibrate_baseline(runner, budget=budget, stop=out_of_time)
     notes = []
     if stopped:
         notes.append(
@@ -305,7 +292,7 @@ def calibrate_step(runner, area, clock, *, budget=BASELINE_BUDGET):
             f"no baseline run came to rest within max_time "
             f"({len(family.points)} runs): the baseline is a moving flow's map"
         )
-    return BaselineStep(family, best, notes, phase, bool(stopped))
+    return BaselineStep(family, best, notes, log.rows, bool(stopped))
 
 
 @dataclass

@@ -3,11 +3,13 @@
 :func:`compass` is step 4's local search of a candidate (a hill climb,
 :func:`~landlab_dipm.study_search.hill_climb`, over strength, i_cr and the
 wet threshold); :func:`time_cap` and :func:`mark_runaway` stop the runs that
-run away; :class:`Clock` says how many more runs fit in the time budget.
+run away; :class:`Clock` says how many more runs fit in the time budget and
+:class:`PhaseLog` what each step of the diagnosis spent of it.
 """
 
 import math
 import time
+from contextlib import contextmanager
 
 from ..study_search import grid_neighbours, hill_climb
 from .calibration import counted_accuracy, grid_job
@@ -15,6 +17,7 @@ from .candidates import ICR_VALUES, N_VALUES
 
 __all__ = [
     "Clock",
+    "PhaseLog",
     "MIN_CAP_S",
     "RUNAWAY_FACTOR",
     "compass",
@@ -136,3 +139,46 @@ class Clock:
         if recent:
             mean = max(mean, sum(recent) / len(recent))
         return max(0, int(left * self.workers / max(mean, 1e-3)))
+
+
+class PhaseLog:
+    """What each phase of a diagnosis spent: runs the runner computed
+    (its ``ran``), wall-clock seconds and the candidates it served.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> runner = SimpleNamespace(ran=0)
+    >>> log = PhaseLog(runner)
+    >>> with log.phase("screen") as served:
+    ...     runner.ran += 3
+    ...     served += ["a", "b"]
+    >>> with log.phase("nothing"):
+    ...     pass
+    >>> [(r["step"], r["runs"], r["candidates"]) for r in log.rows]
+    [('screen', 3, 2)]
+    """
+
+    def __init__(self, runner):
+        self.runner = runner
+        self.rows = []
+
+    @contextmanager
+    def phase(self, step, *, candidates=None, always=False):
+        """Time the block as phase ``step``; it fills the list it is given
+        with the labels of the candidates it served (or ``candidates`` counts
+        them). A phase that ran nothing and served none is left out unless
+        ``always``."""
+        ran, t0, served = self.runner.ran, time.perf_counter(), []
+        yield served
+        runs = self.runner.ran - ran
+        count = len(served) if candidates is None else candidates
+        if runs or count or always:
+            self.rows.append(
+                {
+                    "step": step,
+                    "runs": runs,
+                    "seconds": time.perf_counter() - t0,
+                    "candidates": count,
+                }
+            )

@@ -122,6 +122,8 @@ def test_the_screen_runs_at_the_declared_level(define_sticky, monkeypatch):
     specs = []
 
     class Runner:
+        ran = 0
+
         def run(self, jobs):
             specs.extend(effects[0] for _, effects in jobs)
             return [{"accuracy_index": 0.0, "at_rest": True} for _ in jobs]
@@ -130,7 +132,7 @@ def test_the_screen_runs_at_the_declared_level(define_sticky, monkeypatch):
         point={"index": (5, 5)},
         result={"parameters": {}, "simulated_time_s": 10.0, "accuracy_index": 50.0},
     )
-    clock = SimpleNamespace(affordable=lambda runner: 10**9)
+    clock = SimpleNamespace(affordable=lambda runner: 10**9, deadline=None)
     step = candidate_steps.candidates_step(
         Runner(), None, base, None, clock, min_refine=0
     )
