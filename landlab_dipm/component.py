@@ -24,7 +24,6 @@ from .kernels.cell_list import (
 from .kernels.gravity import node_gradient
 from .kernels.grid_fields import (
     count_status,
-    covered_depth,
     mark_footprints,
     scatter_footprints,
     update_maxima,
@@ -432,7 +431,8 @@ class DepthIntegratedParticleMethod(Component):
         self._p.node[:] = nearest_node(self._p.x, self._p.y, grid_geometry=self._geom)
         self._refresh_heights()
         self._scatter(grid.at_node["landslide__released_thickness"])
-        self._dirty_rows = None  # every node, the first time
+        self._written = np.empty(n_nodes, dtype=np.int64)
+        self._n_written = None  # every node is cleared, the first time
         self._fetch_fields()
         self._record_grid()
 
@@ -642,18 +642,26 @@ class DepthIntegratedParticleMethod(Component):
             work=self._halo,
         )
 
-    def _scatter(self, depth, deposit=None, dirty_rows=None):
+    def _scatter(self, depth, deposit=None, *, cover=False):
         """Depth (and deposit of the columns at rest) of the columns, in place.
 
-        Returns the node rows written (see
-        :func:`~landlab_dipm.kernels.grid_fields.scatter_footprints`).
+        With ``cover``, the same pass fills ``self._cover`` and
+        ``self._covered_depth`` (the depth over the part of each cell the
+        flow covers, :func:`~landlab_dipm.kernels.grid_fields.covered_depth`)
+        and only the nodes written by the previous such pass are cleared
+        (``self._written``; the first clears every node). Returns the number
+        of nodes written.
         """
         p = self._p
         return scatter_footprints(
             p.x, p.y, p.volume, p.h, p.active, grid_geometry=self._geom,
             depth=depth, deposit=deposit, vx=p.vx, vy=p.vy,
             rest_speed=self._rest_speed, max_side=self._d_lim,
-            dirty_rows=dirty_rows,
+            cover=self._cover if cover else None,
+            covered=self._covered_depth if cover else None,
+            min_cover=AFFECTED_COVER,
+            written=self._written if cover else None,
+            n_written=self._n_written if cover else None,
         )  # fmt: skip
 
     def _fetch_fields(self):
@@ -664,26 +672,20 @@ class DepthIntegratedParticleMethod(Component):
         p = self._p
         at = self._fields
         depth = at["landslide__flow_depth"]
-        # Only the node rows the columns cover are cleared and visited by the
+        # Only the nodes the columns cover are cleared and visited by the
         # scatter and the maxima: the depths are zero elsewhere (the fields
         # are the same as with every node visited).
-        rows = self._scatter(
-            depth, at["landslide__deposit_thickness"], dirty_rows=self._dirty_rows
+        self._n_written = self._scatter(
+            depth, at["landslide__deposit_thickness"], cover=True
         )
-        covered_depth(
-            p.x, p.y, p.volume, p.h, p.active, grid_geometry=self._geom,
-            cover=self._cover, out=self._covered_depth,
-            min_cover=AFFECTED_COVER, max_side=self._d_lim,
-        )  # fmt: skip
         update_maxima(
             self._covered_depth, p.vx, p.vy, p.node, p.active,
             affected_depth=self._affected_depth,
             max_depth=at["landslide__max_flow_depth"],
             max_speed=at["landslide__max_speed"],
             affected=at["landslide__affected"],
-            rows=rows, ncols=self._geom[4],
+            nodes=self._written[: self._n_written],
         )  # fmt: skip
-        self._dirty_rows = rows
         if self._codes.shape[0] - self._n_codes < p.size:
             self._compact_codes()
         self._n_codes = mark_footprints(

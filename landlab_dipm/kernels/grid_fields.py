@@ -54,14 +54,17 @@ def _side(volume, h, h_min, max_side, dx):
 
 @njit(cache=True, inline="always")
 def _spread_square(
-    x, y, side, scale, factor, both, x0, y0, dx, nrows, ncols, first, second
-):
+    x, y, side, v, height, at_rest, x0, y0, dx, nrows, ncols,
+    depth, deposit, cover, covered, written, n_written,
+):  # fmt: skip
     """Add a square of ``side`` (cell units) centred on ``(x, y)`` to the cells.
 
     Every node cell it overlaps, by ``wx`` along x and ``wy`` along y (cell
-    units, :func:`_overlap`), gets ``scale * wy * wx`` added to ``first`` and,
-    if ``both``, that times ``factor`` added to ``second``. Returns the node
-    rows ``r0, r1`` the square may overlap (clipped to the grid).
+    units, :func:`_overlap`), gets ``v * wy * wx`` added to ``depth`` (and to
+    ``deposit`` if ``at_rest``), and, when ``cover`` is not empty, the
+    overlap ``wy * wx`` to ``cover`` and that times ``height`` to
+    ``covered``. A node given something for the first time since the arrays
+    were cleared is appended to ``written``; returns the new count.
     """
     half = 0.5 * side
     fx = (x - x0) / dx
@@ -70,44 +73,74 @@ def _spread_square(
     c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
     r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
     r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
+    with_cover = cover.shape[0] > 0
     for r in range(r0, r1 + 1):
         wy = _overlap(fy - half, fy + half, r, nrows)
         if wy == 0.0:
             continue
         for c in range(c0, c1 + 1):
-            w = scale * wy * _overlap(fx - half, fx + half, c, ncols)
+            wx = _overlap(fx - half, fx + half, c, ncols)
             k = r * ncols + c
-            first[k] += w
-            if both:
-                second[k] += w * factor
-    return r0, r1
+            w = v * wy * wx
+            if with_cover:
+                a = wy * wx
+                if a == 0.0:
+                    continue
+                if cover[k] == 0.0:  # (cover only grows: > 0 once given)
+                    written[n_written] = k
+                    n_written += 1
+                cover[k] += a
+                covered[k] += a * height
+            elif w == 0.0:
+                continue
+            elif depth[k] == 0.0:
+                written[n_written] = k
+                n_written += 1
+            depth[k] += w
+            if at_rest:
+                deposit[k] += w
+    return n_written
 
 
 @njit(cache=True)
 def _scatter_footprints(
-    x, y, volume, h, active, vx, vy, rest_speed2, h_min, max_side,
-    x0, y0, dx, nrows, ncols, depth, deposit, row_lo, row_hi,
+    x, y, volume, h, active, vx, vy, rest_speed2, h_min, max_side, min_cover,
+    x0, y0, dx, nrows, ncols, depth, deposit, cover, covered, written, n_written,
 ):  # fmt: skip
-    # Only rows row_lo..row_hi can hold anything: zero those; return the
-    # rows written now (an empty range, (nrows, -1), if none).
-    depth[row_lo * ncols : (row_hi + 1) * ncols] = 0.0
-    if deposit.shape[0] > 0:
-        deposit[row_lo * ncols : (row_hi + 1) * ncols] = 0.0
+    # The arrays are zero except at the n_written nodes listed in written
+    # (by the previous call): zero those, refill, return the new count.
+    with_deposit = deposit.shape[0] > 0
+    with_cover = cover.shape[0] > 0
+    for j in range(n_written):
+        k = written[j]
+        depth[k] = 0.0
+        if with_deposit:
+            deposit[k] = 0.0
+        if with_cover:
+            cover[k] = 0.0
+            covered[k] = 0.0
     inv_area = 1.0 / (dx * dx)
-    written_lo = nrows
-    written_hi = -1
+    n_written = 0
     for i in range(x.shape[0]):
         if not active[i]:
             continue
         side = _side(volume[i], h[i], h_min, max_side, dx)
         v = volume[i] * inv_area / (side * side)
-        at_rest = deposit.shape[0] > 0 and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
-        r0, r1 = _spread_square(
-            x[i], y[i], side, v, 1.0, at_rest, x0, y0, dx, nrows, ncols, depth, deposit
-        )
-        written_lo = min(written_lo, r0)
-        written_hi = max(written_hi, r1)
-    return written_lo, written_hi
+        height = volume[i] / (side * side * dx * dx)
+        at_rest = with_deposit and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
+        n_written = _spread_square(
+            x[i], y[i], side, v, height, at_rest, x0, y0, dx, nrows, ncols,
+            depth, deposit, cover, covered, written, n_written,
+        )  # fmt: skip
+    # the depth over the part covered (zero where less than min_cover is)
+    if with_cover:
+        for j in range(n_written):
+            k = written[j]
+            if cover[k] >= min_cover:
+                covered[k] /= cover[k]
+            else:
+                covered[k] = 0.0
+    return n_written
 
 
 def scatter_footprints(
@@ -123,14 +156,19 @@ def scatter_footprints(
     vx=None,
     vy=None,
     rest_speed=0.0,
+    cover=None,
+    covered=None,
+    min_cover=0.5,
     h_min=1e-3,
     max_side=math.inf,
-    dirty_rows=None,
+    written=None,
+    n_written=None,
 ):
     """Depth at node of columns spread over the area they cover, in place.
 
     Column ``i`` covers the square of side ``sqrt(V_i / h_i)`` (``h_i``
     floored at ``h_min``, the side capped at ``max_side``) centred on it.
+    The same pass gives, when asked, what :func:`covered_depth` gives.
 
     Parameters
     ----------
@@ -145,16 +183,22 @@ def scatter_footprints(
     deposit : ndarray of float, optional
         Output: the same for the columns slower than ``rest_speed``; needs
         ``vx`` and ``vy``.
-    dirty_rows : tuple of int, optional
-        ``(first, last)`` node rows outside which ``depth`` and ``deposit``
-        are known to be zero (what the previous call returned): only these
-        are cleared. By default every node is.
+    cover, covered : ndarray of float, optional
+        Outputs, both or neither: the covered fraction of each cell and the
+        depth of the flow over that part, as in :func:`covered_depth` (with
+        ``min_cover``).
+    written : ndarray of int64, optional
+        One entry per node: on return its first entries (as many as this
+        function returns) list the nodes the columns reached, in no
+        particular order. Passed back with ``n_written``, the count the
+        previous call returned, it states that the outputs are zero at every
+        other node, and only those nodes are cleared (the cost follows the
+        flow, not the grid). Without it every node is cleared.
 
     Returns
     -------
-    tuple of int
-        ``(first, last)`` node rows written (``(nrows, -1)`` if none), the
-        ``dirty_rows`` of the next call.
+    int
+        The number of nodes written (listed in ``written``).
 
     Examples
     --------
@@ -164,18 +208,19 @@ def scatter_footprints(
     >>> import numpy as np
     >>> depth = np.zeros(9)
     >>> one = np.ones(1, bool)
+    >>> written = np.zeros(9, np.int64)
     >>> scatter_footprints(np.array([1.0]), np.array([1.0]), np.array([8.0]),
-    ...                    np.array([2.0]), one, depth=depth,
+    ...                    np.array([2.0]), one, depth=depth, written=written,
     ...                    grid_geometry=(0.0, 0.0, 2.0, 3, 3))
-    (0, 1)
+    4
     >>> depth.reshape(3, 3).tolist()
     [[0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.0, 0.0, 0.0]]
     >>> scatter_footprints(np.array([2.0]), np.array([2.0]), np.array([8.0]),
-    ...                    np.array([2.0]), one, depth=depth, dirty_rows=(0, 1),
-    ...                    grid_geometry=(0.0, 0.0, 2.0, 3, 3))
-    (1, 2)
-    >>> depth.reshape(3, 3).tolist()
-    [[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 0.0]]
+    ...                    np.array([2.0]), one, depth=depth, written=written,
+    ...                    n_written=4, grid_geometry=(0.0, 0.0, 2.0, 3, 3))
+    1
+    >>> depth.reshape(3, 3).tolist(), written[:1].tolist()
+    ([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 0.0]], [4])
     """
     x0, y0, dx, nrows, ncols = grid_geometry
     if deposit is None:
@@ -183,36 +228,28 @@ def scatter_footprints(
         vx = vy = x
     elif vx is None or vy is None:
         raise ValueError("scatter_footprints: deposit needs vx and vy")
-    lo, hi = (0, nrows - 1) if dirty_rows is None else dirty_rows
-    lo, hi = max(int(lo), 0), min(int(hi), nrows - 1)
-    written = _scatter_footprints(
-        x, y, volume, h, active, vx, vy,
-        float(rest_speed) ** 2, float(h_min), float(max_side),
-        x0, y0, dx, nrows, ncols, depth, deposit, lo, hi,
-    )  # fmt: skip
-    return int(written[0]), int(written[1])
-
-
-@njit(cache=True)
-def _covered_depth(
-    x, y, volume, h, active, h_min, max_side, min_cover,
-    x0, y0, dx, nrows, ncols, cover, out,
-):  # fmt: skip
-    cover[:] = 0.0
-    out[:] = 0.0
-    for i in range(x.shape[0]):
-        if not active[i]:
-            continue
-        side = _side(volume[i], h[i], h_min, max_side, dx)
-        height = volume[i] / (side * side * dx * dx)
-        _spread_square(
-            x[i], y[i], side, 1.0, height, True, x0, y0, dx, nrows, ncols, cover, out
+    if (cover is None) != (covered is None):
+        raise ValueError("scatter_footprints: give both cover and covered, or neither")
+    if cover is None:
+        cover = covered = np.zeros(0)
+    if n_written is not None and written is None:
+        raise ValueError("scatter_footprints: n_written needs written")
+    if written is None:
+        written = np.empty(depth.shape[0], dtype=np.int64)
+    if written.shape[0] < depth.shape[0]:
+        raise ValueError("scatter_footprints: written needs one entry per node")
+    if n_written is None:  # every node may hold something: clear them all
+        for a in (depth, deposit, cover, covered):
+            a[:] = 0.0
+        n_written = 0
+    return int(
+        _scatter_footprints(
+            x, y, volume, h, active, vx, vy,
+            float(rest_speed) ** 2, float(h_min), float(max_side), float(min_cover),
+            x0, y0, dx, nrows, ncols, depth, deposit, cover, covered,
+            written, int(n_written),
         )
-    for k in range(out.shape[0]):
-        if cover[k] > 0.0 and cover[k] >= min_cover:
-            out[k] /= cover[k]
-        else:
-            out[k] = 0.0
+    )  # fmt: skip
 
 
 def covered_depth(
@@ -222,7 +259,8 @@ def covered_depth(
     """Depth of the flow over the part of each cell it covers, in place.
 
     Column ``i`` covers the square of side ``sqrt(V_i / h_i)`` centred on it,
-    as in :func:`scatter_footprints` (same floor and cap). ``cover`` is the
+    as in :func:`scatter_footprints` (same floor and cap; the component takes
+    both from that one pass). ``cover`` is the
     fraction of each node's cell under the squares (their overlaps summed:
     about 1 inside a flow, whose columns' areas ``V/h`` tile it), and ``out``
     the mean height of the squares over that part: the depth of the flow
@@ -256,10 +294,10 @@ def covered_depth(
     >>> cov.reshape(3, 3)[1].tolist(), d.reshape(3, 3)[1].tolist()
     ([0.25, 0.75, 0.0], [0.0, 2.0, 0.0])
     """
-    x0, y0, dx, nrows, ncols = grid_geometry
-    _covered_depth(
-        x, y, volume, h, active, float(h_min), float(max_side), float(min_cover),
-        x0, y0, dx, nrows, ncols, cover, out,
+    scatter_footprints(
+        x, y, volume, h, active, grid_geometry=grid_geometry,
+        depth=np.zeros(out.shape[0]), cover=cover, covered=out,
+        min_cover=min_cover, h_min=h_min, max_side=max_side,
     )  # fmt: skip
 
 
@@ -329,9 +367,10 @@ def scatter_volume(x, y, volume, active, *, grid_geometry, out=None):
 @njit(cache=True)
 def _update_maxima(
     depth, vx, vy, node, active, affected_depth, max_depth, max_speed, affected,
-    k_lo, k_hi,
+    nodes, n_nodes,
 ):  # fmt: skip
-    for k in range(k_lo, k_hi):
+    for j in range(n_nodes):
+        k = nodes[j] if nodes.shape[0] > 0 else j
         if depth[k] > max_depth[k]:
             max_depth[k] = depth[k]
         if max_depth[k] >= affected_depth:
@@ -349,17 +388,16 @@ def _update_maxima(
 
 def update_maxima(
     depth, vx, vy, node, active, *, affected_depth, max_depth, max_speed, affected,
-    rows=None, ncols=None,
+    nodes=None,
 ):  # fmt: skip
     """Fold the current state into the running maxima, in place.
 
     ``max_depth`` takes the node-wise maximum of ``depth``, and a node is
-    ``affected`` once its maximum depth reaches ``affected_depth`` (m), so
-    the two rasters agree by construction. The nearest node of every active
-    particle takes its speed into ``max_speed``. With ``rows=(first, last)``
-    and ``ncols``, only the nodes of those rows are visited for the depth
-    (``depth`` must be zero elsewhere, as after :func:`scatter_footprints`,
-    whose return value they are): the result is the same.
+    ``affected`` once its maximum depth reaches ``affected_depth`` (m, > 0),
+    so the two rasters agree by construction. The nearest node of every
+    active particle takes its speed into ``max_speed``. With ``nodes`` (the
+    nodes :func:`scatter_footprints` wrote, ``depth`` being zero at every
+    other), only those are visited for the depth: the result is the same.
 
     Examples
     --------
@@ -371,23 +409,15 @@ def update_maxima(
     >>> md.tolist(), ms.tolist(), af.tolist()
     ([0.05, 2.0, 0.0], [0.0, 0.0, 5.0], [0, 1, 0])
     """
-    k_lo, k_hi = 0, depth.shape[0]
-    if rows is not None:
-        k_lo = max(0, int(rows[0]) * ncols)
-        k_hi = min(depth.shape[0], max(k_lo, (int(rows[1]) + 1) * ncols))
+    if nodes is None:
+        nodes = np.zeros(0, dtype=np.int64)
+        count = depth.shape[0]
+    else:
+        count = nodes.shape[0]
     _update_maxima(
-        depth,
-        vx,
-        vy,
-        node,
-        active,
-        float(affected_depth),
-        max_depth,
-        max_speed,
-        affected,
-        k_lo,
-        k_hi,
-    )
+        depth, vx, vy, node, active, float(affected_depth), max_depth, max_speed,
+        affected, nodes, count,
+    )  # fmt: skip
 
 
 @njit(cache=True)
