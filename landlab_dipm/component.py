@@ -45,7 +45,7 @@ from .kernels.neighbours import (
 )
 from .kernels.time_step import (
     max_acceleration,
-    max_speed_and_height,
+    max_speed,
     stable_time_step,
 )
 from .parameters import MODEL, SOLVER, check
@@ -836,13 +836,12 @@ class DepthIntegratedParticleMethod(Component):
         plus the largest interaction acceleration last computed.
         """
         p = self._p
-        vmax, hmax = max_speed_and_height(p.vx, p.vy, p.h, p.active)
+        vmax = max_speed(p.vx, p.vy, p.active)
         if amax is None:
             amax = self._g + max_acceleration(self._ax, self._ay, p.active)
         h0max = float(p.h0.max()) if p.size else 0.0
         return stable_time_step(
             vmax,
-            hmax,
             d0=self._d0,
             h0_max=h0max,
             k0=self._k0,
@@ -916,7 +915,7 @@ class DepthIntegratedParticleMethod(Component):
         if self._n_steps % self._reorder_interval == 0:
             self._compact()
             p = self._p
-        vmax, _ = max_speed_and_height(p.vx, p.vy, p.h, p.active)
+        vmax = max_speed(p.vx, p.vy, p.active)
         self._at_rest = bool(vmax < self._rest_speed)
         self._record_grid()
         return dt

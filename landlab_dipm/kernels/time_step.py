@@ -4,16 +4,23 @@ Two limits, the smaller wins:
 
 * advection (CFL): the displacement over the step, ``dt |v + dt_k a|``
   with the kick ``dt_k = (dt_prev + dt) / 2`` of the leapfrog
-  (:mod:`.motion`), must not exceed ``C d0`` for any column, waves included:
-  ``dt (max|v| + sqrt(g max h)) + dt dt_k max|a| <= C d0``, where ``max|a|``
-  bounds the acceleration (gravity plus the interaction just computed), so no
-  column moves more than a fraction ``C`` of the particle spacing per step
-  whatever it meets on the way (friction only slows it);
+  (:mod:`.motion`), must not exceed ``C d0`` for any column:
+  ``dt max|v| + dt dt_k max|a| <= C d0``, where ``max|a|`` bounds the
+  acceleration (gravity plus the interaction just computed), so no column
+  moves more than a fraction ``C`` of the particle spacing per step whatever
+  it meets on the way (friction only slows it);
 * interaction stiffness: eq. 3 is a linear spring of stiffness
   ``k = g (alpha/3) K0 max(h0) / d0**2`` per unit mass and neighbour; with at
   most ``N_nb`` neighbours the fastest oscillation has
   ``omega**2 = N_nb k`` and the step obeys ``dt <= C / omega``.
 
+There is no shallow-water wave term ``sqrt(g h)``: no explicit force of the
+model depends on the current column height ``h`` (eq. 3 pushes with the
+initial height ``h0``; ``h`` enters only the implicit friction), so pressure
+travels through the columns at the speed of the pair springs, and a lattice
+of spacing ``d0`` carries no wave faster than ``d0 omega / 2``: the
+stiffness limit holds it to ``C d0 / 2`` per step (docs/theory.md, "Time
+step", with the runs that show the results unchanged without it).
 Friction is implicit (:mod:`.bed_friction`) and sets no limit.
 """
 
@@ -22,7 +29,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-__all__ = ["max_acceleration", "max_speed_and_height", "stable_time_step"]
+__all__ = ["max_acceleration", "max_speed", "stable_time_step"]
 
 #: Particles per chunk of the parallel maxima (a fixed split, so the result
 #: does not depend on the thread count; maxima are exact in any order).
@@ -69,38 +76,31 @@ def max_acceleration(ax, ay, active):
 
 
 @njit(cache=True, parallel=True)
-def _max_speed_and_height(vx, vy, h, active):
+def _max_speed(vx, vy, active):
     n = vx.shape[0]
     nchunks = (n + _CHUNK - 1) // _CHUNK
-    part = np.zeros((max(nchunks, 1), 2))
+    part = np.zeros(max(nchunks, 1))
     for b in prange(nchunks):
         lo, hi = b * _CHUNK, min(n, (b + 1) * _CHUNK)
-        hmax = 0.0
-        for i in range(lo, hi):
-            if active[i] and h[i] > hmax:
-                hmax = h[i]
-        part[b, 0] = _chunk_max_norm2(vx, vy, active, lo, hi)
-        part[b, 1] = hmax
-    return math.sqrt(part[:, 0].max()), part[:, 1].max()
+        part[b] = _chunk_max_norm2(vx, vy, active, lo, hi)
+    return math.sqrt(part.max())
 
 
-def max_speed_and_height(vx, vy, h, active):
-    """Largest speed and column height among active particles.
+def max_speed(vx, vy, active):
+    """Largest speed among active particles.
 
     Examples
     --------
     >>> import numpy as np
-    >>> v, h = max_speed_and_height(np.array([3.0, 9.0]), np.array([4.0, 0.0]),
-    ...                             np.array([1.0, 2.0]), np.array([True, False]))
-    >>> float(v), float(h)
-    (5.0, 1.0)
+    >>> float(max_speed(np.array([3.0, 9.0]), np.array([4.0, 0.0]),
+    ...                 np.array([True, False])))
+    5.0
     """
-    return _max_speed_and_height(vx, vy, h, active)
+    return float(_max_speed(vx, vy, active))
 
 
 def stable_time_step(
     vmax,
-    hmax,
     *,
     d0,
     h0_max,
@@ -116,8 +116,8 @@ def stable_time_step(
 
     Parameters
     ----------
-    vmax, hmax : float
-        Largest speed (m/s) and column height (m).
+    vmax : float
+        Largest speed (m/s).
     amax : float
         Bound on the acceleration magnitude (m s-2) over the step.
     dt_previous : float
@@ -126,21 +126,20 @@ def stable_time_step(
 
     Examples
     --------
-    >>> dt = stable_time_step(10.0, 0.0, d0=5.0, h0_max=0.0, k0=1.0, alpha=0.6,
+    >>> dt = stable_time_step(10.0, d0=5.0, h0_max=0.0, k0=1.0, alpha=0.6,
     ...                       gravity=9.81, courant=0.5, dt_max=1.0)
     >>> round(dt, 6)
     0.25
     """
     dt = dt_max
-    wave = vmax + math.sqrt(gravity * max(hmax, 0.0))
     reach = courant * d0
     if amax > 0.0:
-        # positive root of (amax / 2) dt^2 + (wave + amax dt_previous / 2) dt
+        # positive root of (amax / 2) dt^2 + (vmax + amax dt_previous / 2) dt
         # - reach = 0
-        b = wave + 0.5 * amax * dt_previous
+        b = vmax + 0.5 * amax * dt_previous
         dt = min(dt, 2.0 * reach / (b + math.sqrt(b * b + 2.0 * amax * reach)))
-    elif wave > 0.0:
-        dt = min(dt, reach / wave)
+    elif vmax > 0.0:
+        dt = min(dt, reach / vmax)
     stiffness = gravity * alpha / 3.0 * k0 * h0_max / d0**2
     if stiffness > 0.0:
         dt = min(dt, courant / math.sqrt(N_NEIGHBOURS_MAX * stiffness))
