@@ -18,9 +18,12 @@ number of vertices, see :data:`MAX_TRACKS` and :data:`MAX_VERTICES`) or
 ``"none"``.
 """
 
+import math
+
 import geopandas as gpd
 import numpy as np
 import shapely
+from numba import njit
 
 __all__ = [
     "TRACK_MODES",
@@ -48,17 +51,34 @@ def _runs(pids):
     return start, np.append(start[1:], pids.size)
 
 
+@njit(cache=True)
+def _thin_indices(x, y, min_step):
+    keep = np.empty(x.shape[0], dtype=np.int64)
+    n = 0
+    if x.shape[0] == 0:
+        return keep[:0]
+    keep[0] = 0
+    n = 1
+    last = 0
+    for i in range(1, x.shape[0] - 1):
+        if math.hypot(x[i] - x[last], y[i] - y[last]) >= min_step:
+            keep[n] = i
+            n += 1
+            last = i
+    if x.shape[0] > 1:
+        keep[n] = x.shape[0] - 1
+        n += 1
+    return keep[:n]
+
+
 def _thin(seg, min_step):
     """Indices of ``seg`` kept: the first, every vertex at least ``min_step``
     from the last kept one, and the last."""
-    keep = [0]
-    x, y = seg["x"], seg["y"]
-    for i in range(1, seg.size - 1):
-        if np.hypot(x[i] - x[keep[-1]], y[i] - y[keep[-1]]) >= min_step:
-            keep.append(i)
-    if seg.size > 1:
-        keep.append(seg.size - 1)
-    return np.asarray(keep)
+    return _thin_indices(
+        np.ascontiguousarray(seg["x"], dtype=float),
+        np.ascontiguousarray(seg["y"], dtype=float),
+        float(min_step),
+    )
 
 
 def select_tracks(

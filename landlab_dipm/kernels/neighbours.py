@@ -48,50 +48,73 @@ CHUNK_SIZE = 8192
 PairList = namedtuple("PairList", "start nbr bounds halo_end halo_off")
 
 
+#: Particles per block of the list build: block ``b`` writes the partners of
+#: its particles into its own stretch of ``nbr`` (sized in proportion to the
+#: block), so the blocks scan in parallel, each once.
+SCAN_BLOCK = 1024
+
+
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _scan_pairs(
     x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, radius2,
-    fill, start, nbr,
+    block_off, start, nbr, used,
 ):  # fmt: skip
-    # fill=False: count the partners of each particle into start[i + 1];
-    # fill=True: write them at nbr[start[i]:]. With the particles in cell
-    # order (has_order False) only the rows from the particle's own up are
-    # scanned, and its own row from the next particle on.
+    # One scan: block b writes the partners of its particles at
+    # nbr[block_off[b]:block_off[b + 1]] (what does not fit is counted, not
+    # written), their counts into start[i + 1] and its total into used[b].
+    # With the particles in cell order (has_order False) only the rows from
+    # the particle's own up are scanned, and its own row from the next
+    # particle on.
     n = x.shape[0]
-    for i in prange(n):
-        c = cell_of[i]
-        if c < 0:
-            if not fill:
+    nblocks = block_off.shape[0] - 1
+    for b in prange(nblocks):
+        pos = block_off[b]
+        end = block_off[b + 1]
+        for i in range(b * n // nblocks, (b + 1) * n // nblocks):
+            c = cell_of[i]
+            if c < 0:
                 start[i + 1] = 0
-            continue
-        cy = c // ncx
-        cx = c - cy * ncx
-        c_lo = max(cx - kx, 0)
-        c_hi = min(cx + kx, ncx - 1)
-        xi = x[i]
-        yi = y[i]
-        row_lo = max(cy - ky, 0) if has_order else cy
-        count = 0
-        pos = start[i] if fill else 0
-        for row in range(row_lo, min(cy + ky, ncy - 1) + 1):
-            lo = cell_start[row * ncx + c_lo]
-            hi = cell_start[row * ncx + c_hi + 1]
-            if not has_order and row == cy:
-                lo = i + 1
-            for k in range(lo, hi):
-                j = order[k] if has_order else k
-                if j <= i:
-                    continue
-                dx = xi - x[j]
-                dy = yi - y[j]
-                if dx * dx + dy * dy < radius2:
-                    if fill:
-                        nbr[pos] = j
+                continue
+            cy = c // ncx
+            cx = c - cy * ncx
+            c_lo = max(cx - kx, 0)
+            c_hi = min(cx + kx, ncx - 1)
+            xi = x[i]
+            yi = y[i]
+            row_lo = max(cy - ky, 0) if has_order else cy
+            count = 0
+            for row in range(row_lo, min(cy + ky, ncy - 1) + 1):
+                lo = cell_start[row * ncx + c_lo]
+                hi = cell_start[row * ncx + c_hi + 1]
+                if not has_order and row == cy:
+                    lo = i + 1
+                for k in range(lo, hi):
+                    j = order[k] if has_order else k
+                    if j <= i:
+                        continue
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    if dx * dx + dy * dy < radius2:
+                        if pos < end:
+                            nbr[pos] = j
                         pos += 1
-                    else:
                         count += 1
-        if not fill:
             start[i + 1] = count
+        used[b] = pos - block_off[b]
+
+
+@njit(cache=True)
+def _close_gaps(block_off, used, nbr):
+    # moves each block's partners down to follow the previous block's (in
+    # block order; a block never moves up: the totals before it are at most
+    # the room before it)
+    dst = 0
+    for b in range(block_off.shape[0] - 1):
+        src = block_off[b]
+        if dst != src:
+            for k in range(used[b]):
+                nbr[dst + k] = nbr[src + k]
+        dst += used[b]
 
 
 @njit(cache=True)
@@ -173,20 +196,31 @@ def build_pair_list(x, y, *, cells, radius, chunk_size=CHUNK_SIZE, out=None):
     if start is None:
         start = np.zeros(n + 1, dtype=np.int64)
     r2 = float(radius) ** 2
-    dummy = np.empty(0, dtype=np.int32)
-    _scan_pairs(
-        x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, r2,
-        False, start, dummy,
-    )  # fmt: skip
+    nblocks = max(1, -(-n // SCAN_BLOCK))
+    used = np.zeros(nblocks, dtype=np.int64)
+    # Each block has room for as many partners per particle as the list's
+    # array holds per particle (16 the first time); if a block finds more,
+    # the array grows to a quarter more than the densest block's and the
+    # scan runs again (so the room follows the flow's densest part, and a
+    # second scan is rare).
+    nbr = out.nbr if out is not None else np.empty(16 * n + 16, dtype=np.int32)
+    share = np.arange(nblocks + 1, dtype=np.int64) * n // nblocks
+    for _ in range(2):
+        block_off = share * (nbr.shape[0] // max(n, 1))
+        _scan_pairs(
+            x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, r2,
+            block_off, start, nbr, used,
+        )  # fmt: skip
+        if np.all(used <= np.diff(block_off)):
+            break
+        per = int(np.max(used / np.maximum(np.diff(share), 1))) + 1
+        nbr = np.empty(n * (per + per // 4) + 16, dtype=np.int32)
+    else:
+        raise RuntimeError(
+            "build_pair_list: the list outgrew the room it was sized for"
+        )
+    _close_gaps(block_off, used, nbr)
     _prefix(start)
-    total = int(start[n])
-    nbr = out.nbr if out is not None and out.nbr.shape[0] >= total else None
-    if nbr is None:
-        nbr = np.empty(total + total // 4 + 16, dtype=np.int32)
-    _scan_pairs(
-        x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, r2,
-        True, start, nbr,
-    )  # fmt: skip
     halo_end = np.empty(bounds.shape[0] - 1, dtype=np.int64)
     _halo_layout(start, nbr, bounds, halo_end)
     halo_off = np.zeros(bounds.shape[0], dtype=np.int64)
