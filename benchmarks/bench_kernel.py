@@ -256,7 +256,8 @@ def _advance(dipm, dt):
     advance(
         p.x, p.y, p.vx, p.vy, accel=(dipm._ax, dipm._ay), h=p.h, n=p.manning_n,
         tan_icr=p.tan_icr, active=p.active, bed_gradient=dipm._grad,
-        grid_geometry=dipm._geom, dt=dt, node=p.node, status=dipm._status,
+        grid_geometry=dipm._geom, dt=dt, has_nodata=dipm._grad_has_nan,
+        node=p.node, status=dipm._status,
     )  # fmt: skip
 
 

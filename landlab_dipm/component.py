@@ -399,6 +399,7 @@ class DepthIntegratedParticleMethod(Component):
         self._d_lim = self._d_lim_ratio * self._d0
         self._kappa = hex_kernel_sum(self._d0, self._d_lim)
         self._grad = node_gradient(z, (self._geom[3], self._geom[4]), dx)
+        self._grad_has_nan = bool(np.isnan(self._grad[0]).any())
         self._time = 0.0
         self._n_steps = 0
         #: length of the last internal step (s): the leapfrog's next kick is
@@ -885,6 +886,7 @@ class DepthIntegratedParticleMethod(Component):
             m=self._m,
             gravity=self._g,
             nodata=NODATA_POLICIES[self._nodata],
+            has_nodata=self._grad_has_nan,
             node=p.node,
             status=self._status,
         )
@@ -1000,4 +1002,5 @@ class DepthIntegratedParticleMethod(Component):
             soil = at["soil__depth"]
             soil[:] = np.maximum(soil - released, 0.0) + deposit
         self._grad = node_gradient(z, (self._geom[3], self._geom[4]), self._geom[2])
+        self._grad_has_nan = bool(np.isnan(self._grad[0]).any())
         self._applied = True

@@ -79,7 +79,7 @@ NODATA_WALL = 1
 def _advance(
     x, y, vx, vy, ax, ay, h, n, tan_icr, active, grad_x, grad_y,
     x0, y0, dx, nrows, ncols, dt, dt_kick, m, gravity, h_min, nodata,
-    node, status,
+    has_nodata, node, status,
 ):  # fmt: skip
     x_max = x0 + (ncols - 1) * dx
     y_max = y0 + (nrows - 1) * dx
@@ -145,7 +145,9 @@ def _advance(
             new_vy = uy
         elif xi < x0 or yi < y0 or xi > x_max or yi > y_max:
             code = STATUS_LEFT
-        elif math.isnan(bilinear_at(grad_x, x0, y0, dx, nrows, ncols, xi, yi)):
+        elif has_nodata and math.isnan(
+            bilinear_at(grad_x, x0, y0, dx, nrows, ncols, xi, yi)
+        ):
             code = STATUS_BLOCKED if nodata == NODATA_WALL else STATUS_NODATA
         status[i] = code
         if code == STATUS_BLOCKED:
@@ -217,6 +219,7 @@ def advance(
     gravity=9.80665,
     h_min=1e-3,
     nodata=NODATA_SINK,
+    has_nodata=True,
     node=None,
     status=None,
 ):
@@ -251,6 +254,10 @@ def advance(
     nodata : int
         ``NODATA_SINK`` (remove columns that reach ground with no elevation)
         or ``NODATA_WALL`` (stop them at its edge).
+    has_nodata : bool, optional
+        Whether any node of ``bed_gradient`` is NaN. ``False`` skips the
+        test of the ground where each move ends (a fifth of the pass); the
+        result is the same when it is true.
     node, status : ndarray of int64, optional
         Outputs: nearest node, and ``STATUS_*`` code of every particle.
 
@@ -288,6 +295,6 @@ def advance(
         x, y, vx, vy, accel[0], accel[1], h, n, tan_icr, active,
         bed_gradient[0], bed_gradient[1], x0, y0, dx, nrows, ncols,
         dt, dt if dt_kick is None else dt_kick, m, gravity, h_min, int(nodata),
-        node, status,
+        bool(has_nodata), node, status,
     )  # fmt: skip
     return node, status

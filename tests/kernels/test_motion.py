@@ -121,3 +121,22 @@ def test_inactive_untouched():
         dt=0.1,
     )
     assert status[0] == STATUS_OK and x[0] == 2.0 and vx[0] == 0.0
+
+
+def test_skipping_the_ground_test_changes_nothing_where_there_is_no_nan():
+    """``has_nodata=False`` drops a test that is false on ground without NaN."""
+    out = []
+    for has_nodata in (True, False):
+        grad = _plane(sx=-0.8)
+        x = np.array([0.3, 1.7, 3.2])
+        y = np.array([0.4, 2.5, 3.9])
+        vx = np.array([2.0, -1.0, 0.5])
+        vy = np.array([0.5, 1.5, -2.0])
+        one = np.ones(3)
+        node, status = advance(
+            x, y, vx, vy, accel=(0.3 * one, -0.2 * one), h=one, n=0.05 * one,
+            tan_icr=0.1 * one, active=np.ones(3, bool), bed_gradient=grad,
+            grid_geometry=(0.0, 0.0, 1.0, 5, 5), dt=0.1, has_nodata=has_nodata,
+        )  # fmt: skip
+        out.append(np.concatenate([x, y, vx, vy, node, status]))
+    assert np.array_equal(out[0], out[1])
