@@ -40,7 +40,8 @@ from .kernels.motion import (
 )
 from .kernels.neighbours import (
     build_pair_list,
-    relative_displacement,
+    displacement_blocks,
+    list_still_valid,
     resting_columns,
 )
 from .kernels.time_step import (
@@ -531,6 +532,7 @@ class DepthIntegratedParticleMethod(Component):
         self._y_ref = np.zeros(n)
         self._halo = (np.zeros(0), np.zeros(0), np.zeros(0))
         self._pairs = None  # the neighbour list, rebuilt before it is used
+        self._block_box = np.empty((0, 4))  # work array of its validity test
 
     def _sort_into_cells(self):
         """Bin particles into cells and store them in cell order.
@@ -587,14 +589,22 @@ class DepthIntegratedParticleMethod(Component):
         return self._d_lim * (1.0 + self.VERLET_SKIN)
 
     def _pairs_valid(self):
-        """The neighbour list still holds every pair closer than ``d_lim``."""
+        """The neighbour list still holds every pair closer than ``d_lim``.
+
+        Tested block by block
+        (:func:`~landlab_dipm.kernels.neighbours.list_still_valid`), so
+        failures sliding apart, each as a whole, keep their lists.
+        """
         if self._pairs is None:
             return False
         p = self._p
-        moved = relative_displacement(
-            p.x, p.y, self._x_ref, self._y_ref, p.active, bounds=self._pairs.bounds
-        )
-        return moved <= 0.5 * self.VERLET_SKIN * self._d_lim
+        if self._blocks.n_blocks > self._block_box.shape[0]:
+            self._block_box = np.empty((self._blocks.n_blocks, 4))
+        return list_still_valid(
+            p.x, p.y, self._x_ref, self._y_ref, blocks=self._blocks,
+            skin=self.VERLET_SKIN * self._d_lim, d_lim=self._d_lim,
+            work=self._block_box,
+        )  # fmt: skip
 
     def _rebuild_pairs(self):
         """Sort into cells (reordering the state), then list the pairs."""
@@ -606,6 +616,10 @@ class DepthIntegratedParticleMethod(Component):
         )
         self._x_ref[:] = p.x
         self._y_ref[:] = p.y
+        self._blocks = displacement_blocks(
+            p.x, p.y, p.active, radius=self._list_radius(),
+            max_blocks=4 * p.size + 4096,
+        )  # fmt: skip
         nhalo = int(self._pairs.halo_off[-1])
         if self._halo[0].shape[0] < nhalo:
             size = nhalo + nhalo // 4 + 16

@@ -34,6 +34,9 @@ __all__ = [
     "PairList",
     "CHUNK_SIZE",
     "build_pair_list",
+    "DisplacementBlocks",
+    "displacement_blocks",
+    "list_still_valid",
     "relative_displacement",
     "resting_columns",
 ]
@@ -372,3 +375,173 @@ def resting_columns(vx, vy, active, *, pairs, rested, out=None):
     _rest_forward(still, pairs.start, pairs.nbr, pairs.bounds, out)
     count = _wake_backward(still, active, pairs.start, pairs.nbr, out)
     return out, int(count)
+
+
+#: ``block`` (the block of every particle at the build, -1 for none),
+#: ``pair_a, pair_b`` (the blocks within two of each other, each pair once,
+#: a block with itself included), ``n_blocks`` and ``side`` (m).
+DisplacementBlocks = namedtuple(
+    "DisplacementBlocks", "block pair_a pair_b n_blocks side"
+)
+
+
+@njit(cache=True)
+def _block_layout(x, y, active, xmin, ymin, side, nbx, nby, block, dense):
+    # numbers the occupied blocks in the order met, lists the pairs of
+    # occupied blocks within two blocks of each other (b >= a's offsets
+    # taken from the half stencil, so each pair once)
+    dense[:] = -1
+    n_occ = 0
+    for i in range(x.shape[0]):
+        if not active[i]:
+            block[i] = -1
+            continue
+        bx = min(int((x[i] - xmin) / side), nbx - 1)
+        by = min(int((y[i] - ymin) / side), nby - 1)
+        k = by * nbx + bx
+        if dense[k] < 0:
+            dense[k] = n_occ
+            n_occ += 1
+        block[i] = dense[k]
+    where = np.empty((n_occ, 2), dtype=np.int64)
+    for k in range(nbx * nby):
+        if dense[k] >= 0:
+            where[dense[k], 0] = k % nbx
+            where[dense[k], 1] = k // nbx
+    pair_a = np.empty(13 * n_occ, dtype=np.int32)
+    pair_b = np.empty(13 * n_occ, dtype=np.int32)
+    n_pairs = 0
+    for a in range(n_occ):
+        bx = where[a, 0]
+        by = where[a, 1]
+        for oy in range(0, 3):
+            for ox in range(-2, 3):
+                if oy == 0 and ox < 0:
+                    continue  # the other half of the stencil
+                cx = bx + ox
+                cy = by + oy
+                if cx < 0 or cx >= nbx or cy >= nby:
+                    continue
+                b = dense[cy * nbx + cx]
+                if b >= 0:
+                    pair_a[n_pairs] = a
+                    pair_b[n_pairs] = b
+                    n_pairs += 1
+    return n_occ, pair_a[:n_pairs], pair_b[:n_pairs]
+
+
+def displacement_blocks(x, y, active, *, radius, max_blocks):
+    """Square blocks of side at least ``radius`` over the active particles.
+
+    The layout of :func:`list_still_valid`, made when the list is built: the
+    side is ``radius``, doubled until the blocks over the particles' box are
+    no more than ``max_blocks``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.array([0.0, 1.0, 30.0]); y = np.zeros(3)
+    >>> b = displacement_blocks(x, y, np.ones(3, bool), radius=10.0, max_blocks=100)
+    >>> b.block.tolist(), b.n_blocks, list(zip(b.pair_a.tolist(), b.pair_b.tolist()))
+    ([0, 0, 1], 2, [(0, 0), (1, 1)])
+    """
+    n = x.shape[0]
+    on = np.flatnonzero(active)
+    if on.size == 0:
+        xmin = ymin = xmax = ymax = 0.0
+    else:
+        xmin, xmax = float(x[on].min()), float(x[on].max())
+        ymin, ymax = float(y[on].min()), float(y[on].max())
+    side = float(radius)
+    while True:
+        nbx = int((xmax - xmin) // side) + 1
+        nby = int((ymax - ymin) // side) + 1
+        if nbx * nby <= max_blocks:
+            break
+        side *= 2.0
+    block = np.empty(n, dtype=np.int32)
+    dense = np.empty(nbx * nby, dtype=np.int32)
+    n_occ, pair_a, pair_b = _block_layout(
+        x, y, active, xmin, ymin, side, nbx, nby, block, dense
+    )
+    return DisplacementBlocks(block, pair_a, pair_b, int(n_occ), side)
+
+
+@njit(cache=True)
+def _list_still_valid(x, y, x_ref, y_ref, block, pair_a, pair_b, n_blocks,
+                      local2, far2, box):  # fmt: skip
+    for b in range(n_blocks):
+        box[b, 0] = np.inf
+        box[b, 1] = -np.inf
+        box[b, 2] = np.inf
+        box[b, 3] = -np.inf
+    lo_x = np.inf
+    hi_x = -np.inf
+    lo_y = np.inf
+    hi_y = -np.inf
+    for i in range(x.shape[0]):
+        b = block[i]
+        if b < 0:
+            continue
+        dx = x[i] - x_ref[i]
+        dy = y[i] - y_ref[i]
+        box[b, 0] = min(box[b, 0], dx)
+        box[b, 1] = max(box[b, 1], dx)
+        box[b, 2] = min(box[b, 2], dy)
+        box[b, 3] = max(box[b, 3], dy)
+        lo_x = min(lo_x, dx)
+        hi_x = max(hi_x, dx)
+        lo_y = min(lo_y, dy)
+        hi_y = max(hi_y, dy)
+    if (hi_x - lo_x) ** 2 + (hi_y - lo_y) ** 2 > far2:
+        return False
+    for k in range(pair_a.shape[0]):
+        a = pair_a[k]
+        b = pair_b[k]
+        wx = max(box[a, 1], box[b, 1]) - min(box[a, 0], box[b, 0])
+        wy = max(box[a, 3], box[b, 3]) - min(box[a, 2], box[b, 2])
+        if wx * wx + wy * wy > local2:
+            return False
+    return True
+
+
+def list_still_valid(x, y, x_ref, y_ref, *, blocks, skin, d_lim, work=None):
+    """Whether a list of radius ``d_lim + skin`` built at ``(x_ref, y_ref)``
+    still holds every pair closer than ``d_lim``.
+
+    A pair missing from the list was at least ``d_lim + skin`` apart at the
+    build, so it is closer than ``d_lim`` now only if the difference of its
+    two displacements exceeds ``skin``. For two particles in blocks (of side
+    ``s >= d_lim + skin``, :func:`displacement_blocks`) within two of each
+    other, that difference is at most the diagonal of the box holding both
+    blocks' displacements; for any other pair, which was at least ``2 s``
+    apart, it would have to exceed ``2 s - d_lim`` and is at most the
+    diagonal of the box of all displacements. The list is valid while the
+    first diagonals are at most ``skin`` and the last at most ``2 s -
+    d_lim``. Unlike one test on the box of all displacements
+    (:func:`relative_displacement`), failures sliding apart, each as a
+    whole, do not make the list stale.
+
+    Examples
+    --------
+    A list of radius 10 m (``d_lim`` 8, skin 2): a column 40 m off slides
+    9 m on its own, and the list holds; two neighbours close in by 3 m, more
+    than the skin, and it does not:
+
+    >>> import numpy as np
+    >>> x = np.array([0.0, 12.0, 40.0]); y = np.zeros(3); on = np.ones(3, bool)
+    >>> b = displacement_blocks(x, y, on, radius=10.0, max_blocks=100)
+    >>> list_still_valid(x + [0.0, 0.0, 9.0], y, x, y, blocks=b, skin=2.0, d_lim=8.0)
+    True
+    >>> list_still_valid(x + [1.5, -1.5, 0.0], y, x, y, blocks=b, skin=2.0, d_lim=8.0)
+    False
+    """
+    if work is None or work.shape[0] < blocks.n_blocks:
+        work = np.empty((max(blocks.n_blocks, 1), 4))
+    far = 2.0 * blocks.side - d_lim
+    return bool(
+        _list_still_valid(
+            x, y, x_ref, y_ref, blocks.block, blocks.pair_a, blocks.pair_b,
+            blocks.n_blocks, float(skin) ** 2, far * far if far > 0 else 0.0, work,
+        )
+    )  # fmt: skip

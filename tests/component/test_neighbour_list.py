@@ -4,7 +4,12 @@ import numpy as np
 
 from landlab_dipm import DepthIntegratedParticleMethod
 from landlab_dipm.kernels.cell_list import bin_particles, build_cell_list
-from landlab_dipm.kernels.neighbours import build_pair_list, relative_displacement
+from landlab_dipm.kernels.neighbours import (
+    build_pair_list,
+    displacement_blocks,
+    list_still_valid,
+    relative_displacement,
+)
 
 
 def _run(make_plane, make_patch, skip, steps=500):
@@ -72,3 +77,58 @@ def test_list_is_reused_and_resting_columns_skipped_alike(make_plane, make_patch
         np.testing.assert_allclose(
             a.grid.at_node[field], b.grid.at_node[field], rtol=0, atol=1e-9
         )
+
+
+def test_block_test_never_keeps_a_list_that_misses_a_pair():
+    """Brute force over random moves: whenever ``list_still_valid`` keeps a
+    list, every pair now closer than ``d_lim`` is in it; and two masses
+    sliding apart, each as a whole, keep theirs."""
+    rng = np.random.default_rng(11)
+    d_lim, skin = 4.0, 1.0
+    radius = d_lim + skin
+    kept = missed = 0
+    for _ in range(60):
+        n = 300
+        x = rng.uniform(0, 60, n)
+        left = x < 30
+        x[~left] += 20.0  # two masses 20 m apart
+        y = rng.uniform(0, 40, n)
+        on = np.ones(n, bool)
+        # with drifts of their own, and a jitter of each column
+        scale = rng.choice([0.02, 0.1, 0.3])
+        dx = np.where(left, -1.5, 1.5) * rng.uniform(0, 1) + rng.normal(0, scale, n)
+        dy = rng.normal(0, scale, n)
+        blocks = displacement_blocks(x, y, on, radius=radius, max_blocks=10_000)
+        if not list_still_valid(x + dx, y + dy, x, y, blocks=blocks, skin=skin,
+                                d_lim=d_lim):  # fmt: skip
+            continue
+        kept += 1
+        listed = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :]) < radius
+        xn, yn = x + dx, y + dy
+        close = np.hypot(xn[:, None] - xn[None, :], yn[:, None] - yn[None, :]) < d_lim
+        missed += int(np.count_nonzero(close & ~listed))
+    assert missed == 0
+    assert 10 < kept < 60  # some lists kept (and checked), some not
+
+
+def test_masses_sliding_apart_keep_their_list():
+    x = np.concatenate([np.arange(0.0, 20.0, 2.0), np.arange(60.0, 80.0, 2.0)])
+    y = np.zeros(x.size)
+    on = np.ones(x.size, bool)
+    move = np.where(x < 40, -2.5, 2.5)  # 5 m apart from each other, rigidly
+    blocks = displacement_blocks(x, y, on, radius=5.0, max_blocks=1000)
+    assert list_still_valid(x + move, y, x, y, blocks=blocks, skin=1.0, d_lim=4.0)
+    assert relative_displacement(x + move, y, x, y, on) > 0.5  # the global test
+
+
+def test_neighbouring_blocks_closing_in_make_the_list_stale():
+    """Two columns 5.1 m apart (not listed at radius 5) in neighbouring
+    blocks, each block moving rigidly towards the other by 0.6 m: now 3.9 m
+    apart, inside d_lim = 4, so the list must go."""
+    x = np.array([0.0, 5.1])
+    y = np.zeros(2)
+    on = np.ones(2, bool)
+    blocks = displacement_blocks(x, y, on, radius=5.0, max_blocks=100)
+    assert blocks.block.tolist() == [0, 1]
+    moved = x + [0.6, -0.6]
+    assert not list_still_valid(moved, y, x, y, blocks=blocks, skin=1.0, d_lim=4.0)
