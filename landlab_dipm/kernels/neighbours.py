@@ -475,24 +475,46 @@ def _list_still_valid(x, y, x_ref, y_ref, block, pair_a, pair_b, n_blocks,
         box[b, 1] = -np.inf
         box[b, 2] = np.inf
         box[b, 3] = -np.inf
-    lo_x = np.inf
-    hi_x = -np.inf
-    lo_y = np.inf
-    hi_y = -np.inf
+    # consecutive particles mostly share a block (they are in cell order):
+    # its box is kept in registers and written back when the block changes
+    cur = -1
+    b0 = b2 = np.inf
+    b1 = b3 = -np.inf
     for i in range(x.shape[0]):
         b = block[i]
         if b < 0:
             continue
+        if b != cur:
+            if cur >= 0:
+                box[cur, 0] = b0
+                box[cur, 1] = b1
+                box[cur, 2] = b2
+                box[cur, 3] = b3
+            cur = b
+            b0 = box[b, 0]
+            b1 = box[b, 1]
+            b2 = box[b, 2]
+            b3 = box[b, 3]
         dx = x[i] - x_ref[i]
         dy = y[i] - y_ref[i]
-        box[b, 0] = min(box[b, 0], dx)
-        box[b, 1] = max(box[b, 1], dx)
-        box[b, 2] = min(box[b, 2], dy)
-        box[b, 3] = max(box[b, 3], dy)
-        lo_x = min(lo_x, dx)
-        hi_x = max(hi_x, dx)
-        lo_y = min(lo_y, dy)
-        hi_y = max(hi_y, dy)
+        b0 = min(b0, dx)
+        b1 = max(b1, dx)
+        b2 = min(b2, dy)
+        b3 = max(b3, dy)
+    if cur >= 0:
+        box[cur, 0] = b0
+        box[cur, 1] = b1
+        box[cur, 2] = b2
+        box[cur, 3] = b3
+    lo_x = np.inf
+    hi_x = -np.inf
+    lo_y = np.inf
+    hi_y = -np.inf
+    for b in range(n_blocks):
+        lo_x = min(lo_x, box[b, 0])
+        hi_x = max(hi_x, box[b, 1])
+        lo_y = min(lo_y, box[b, 2])
+        hi_y = max(hi_y, box[b, 3])
     if (hi_x - lo_x) ** 2 + (hi_y - lo_y) ** 2 > far2:
         return False
     for k in range(pair_a.shape[0]):
