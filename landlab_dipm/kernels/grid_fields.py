@@ -69,10 +69,12 @@ def _spread_square(
     half = 0.5 * side
     fx = (x - x0) / dx
     fy = (y - y0) / dx
-    c0 = min(max(int(math.floor(fx - half + 0.5)), 0), ncols - 1)
-    c1 = min(max(int(math.floor(fx + half + 0.5)), 0), ncols - 1)
-    r0 = min(max(int(math.floor(fy - half + 0.5)), 0), nrows - 1)
-    r1 = min(max(int(math.floor(fy + half + 0.5)), 0), nrows - 1)
+    # int() truncates where floor would round down, which differs only
+    # below 0, where both are clamped to 0 (and int is the cheaper)
+    c0 = min(max(int(fx - half + 0.5), 0), ncols - 1)
+    c1 = min(max(int(fx + half + 0.5), 0), ncols - 1)
+    r0 = min(max(int(fy - half + 0.5), 0), nrows - 1)
+    r1 = min(max(int(fy + half + 0.5), 0), nrows - 1)
     with_cover = cover.shape[0] > 0
     for r in range(r0, r1 + 1):
         wy = _overlap(fy - half, fy + half, r, nrows)
