@@ -5,7 +5,7 @@ import numpy as np
 from scipy import ndimage
 from shapely.geometry import LineString
 
-from .io.polygonize import mask_to_polygons
+from .io.polygonize import label_polygons, mask_to_polygons
 
 __all__ = [
     "MAX_GUESSED_CLASSES",
@@ -155,8 +155,8 @@ def patch_table(mask, geo, covariates, *, kinds=None, classes=None):
     img = np.asarray(mask, bool).reshape(geo.shape[0], geo.shape[1])
     labels, n = ndimage.label(img, structure=np.ones((3, 3), int))
     rows = []
-    geoms = []
     flat = labels.ravel()
+    geoms = label_polygons(flat, n, geo)
     for k in range(1, n + 1):
         sel = flat == k
         row = {
@@ -175,8 +175,6 @@ def patch_table(mask, geo, covariates, *, kinds=None, classes=None):
             v = v[np.isfinite(v)]
             row[f"{name}_mean"] = float(v.mean()) if v.size else np.nan
         rows.append(row)
-        polys = mask_polygons(sel, geo)
-        geoms.append(polys.geometry.union_all() if len(polys) else None)
     gdf = gpd.GeoDataFrame(rows, geometry=geoms, crs=geo.crs)
     if not len(gdf):
         cols = ["patch", "cells", "area_m2"]

@@ -13,7 +13,7 @@ import shapely
 from scipy import ndimage
 from shapely.geometry import shape as to_shape
 
-__all__ = ["mask_to_polygons"]
+__all__ = ["label_polygons", "mask_to_polygons"]
 
 _STRUCTURE = {4: None, 8: np.ones((3, 3), dtype=int)}
 
@@ -77,12 +77,7 @@ def mask_to_polygons(mask, geo, *, connectivity=4, simplify=0.0):
         cells = np.array([round(g.area / geo.dx**2) for g in geoms], dtype=np.int64)
     else:
         labels, n = ndimage.label(band, structure=_STRUCTURE[connectivity])
-        parts = [[] for _ in range(n)]
-        for g, v in rasterio.features.shapes(
-            labels.astype(np.int32), mask=labels > 0, transform=geo.transform
-        ):
-            parts[int(v) - 1].append(to_shape(g))
-        geoms = [shapely.unary_union(p) for p in parts]
+        geoms = [shapely.unary_union(p) for p in _label_shapes(labels, n, geo)]
         cells = np.bincount(labels.ravel(), minlength=n + 1)[1:].astype(np.int64)
     if tol > 0:
         geoms = [g.simplify(tol, preserve_topology=True) for g in geoms]
@@ -92,3 +87,36 @@ def mask_to_polygons(mask, geo, *, connectivity=4, simplify=0.0):
         geometry=geoms,
         crs=geo.crs,
     )
+
+
+def _label_shapes(band_labels, n, geo):
+    """The 4-connected pieces of each label ``1..n`` of a top-down raster."""
+    parts = [[] for _ in range(n)]
+    for g, v in rasterio.features.shapes(
+        band_labels.astype(np.int32), mask=band_labels > 0, transform=geo.transform
+    ):
+        parts[int(v) - 1].append(to_shape(g))
+    return parts
+
+
+def label_polygons(labels, n, geo):
+    """The outline of each label ``1..n`` of a labelled raster at node.
+
+    One pass over the raster for all labels: each label's 4-connected
+    pieces, each made valid, joined (``None`` for a label with no cell).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from affine import Affine
+    >>> from landlab_dipm.io.raster import RasterGeo
+    >>> geo = RasterGeo("EPSG:32654", Affine(10, 0, 0, 0, -10, 20), (2, 3), 10)
+    >>> labels = np.array([1, 1, 0, 0, 0, 2])  # node order, bottom row first
+    >>> [round(g.area) for g in label_polygons(labels, 2, geo)]
+    [200, 100]
+    """
+    parts = _label_shapes(geo.to_band(np.asarray(labels)), n, geo)
+    return [
+        shapely.union_all([shapely.make_valid(g) for g in p]) if p else None
+        for p in parts
+    ]
