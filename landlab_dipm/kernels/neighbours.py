@@ -9,11 +9,13 @@ stored compressed: the partners of particle ``i`` are
 
 A list built with a skin stays valid while no pair has closed in by more
 than the skin: the component rebuilds it (and puts the particles in cell
-order then, not every step) once :func:`relative_displacement` exceeds half
-the skin. The displacement is measured relative to the common drift of the
-flow (the centre of the box of all displacements, ``u``): the change of a
-pair's separation is ``(dr_i - u) - (dr_j - u)``, at most twice the largest
-``|dr_i - u|``, so a mass that slides as a whole keeps its list.
+order then, not every step) once :func:`list_still_valid` says it may have
+missed a pair. That test bounds the change of a pair's separation block by
+block (:func:`displacement_blocks`), so a mass that slides as a whole keeps
+its list, and so do failures sliding apart, each as a whole.
+:func:`relative_displacement` is the single bound over all particles (the
+half-diagonal of the box of all displacements: the change of a pair's
+separation is at most twice it).
 
 The particles are cut into fixed chunks of consecutive indices (their number
 depends on the particle count only, never on the thread count). A chunk
