@@ -54,7 +54,6 @@ def _runs(pids):
 @njit(cache=True)
 def _thin_indices(x, y, min_step):
     keep = np.empty(x.shape[0], dtype=np.int64)
-    n = 0
     if x.shape[0] == 0:
         return keep[:0]
     keep[0] = 0

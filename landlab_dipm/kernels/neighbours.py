@@ -25,12 +25,14 @@ added in chunk order. The sums are therefore the same on any number of
 threads, to the last bit.
 """
 
+import math
 from collections import namedtuple
 
 import numpy as np
 from numba import njit, prange
 
 from ._config import FASTMATH
+from .cell_list import bounding_box
 
 __all__ = [
     "PairList",
@@ -448,12 +450,9 @@ def displacement_blocks(x, y, active, *, radius, max_blocks):
     ([0, 0, 1], 2, [(0, 0), (1, 1)])
     """
     n = x.shape[0]
-    on = np.flatnonzero(active)
-    if on.size == 0:
+    xmin, ymin, xmax, ymax = (float(v) for v in bounding_box(x, y, active))
+    if not math.isfinite(xmin):  # no active particle
         xmin = ymin = xmax = ymax = 0.0
-    else:
-        xmin, xmax = float(x[on].min()), float(x[on].max())
-        ymin, ymax = float(y[on].min()), float(y[on].max())
     side = float(radius)
     while True:
         nbx = int((xmax - xmin) // side) + 1
