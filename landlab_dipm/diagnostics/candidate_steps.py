@@ -155,7 +155,9 @@ def candidates_step(
        whatever the budget, the nearer ones as they fit;
     2. the local search of every candidate that beat the calibrated baseline
        in the screen and of the best ``min_refine`` screened (at most
-       ``refine``), best screened first, ``refine_budget`` runs each;
+       ``refine``), best screened first, ``refine_budget`` runs each (times
+       the axes of a candidate that searches several settings together,
+       :attr:`~.candidates.Candidate.axes`);
     3. under a time budget, with time left: the local search of every other
        candidate, in the same order, so that none is dismissed on its screen
        alone;
@@ -202,7 +204,8 @@ def candidates_step(
             return False
         pts = screened[c.label]
         top = max(pts, key=lambda p: counted_accuracy(pts[p]))
-        pts.update(compass(runner, c, top, min(refine_budget, left), pts, cap, **kw))
+        budget = refine_budget * max(1, c.axes)
+        pts.update(compass(runner, c, top, min(budget, left), pts, cap, **kw))
         return True
 
     with phases.phase("local search of the promising candidates") as served:
@@ -302,7 +305,7 @@ def cross_validation_step(
         own = fam.points[k]
         rec = {
             "effect": c.effect,
-            "covariates": [c.covariate],
+            "covariates": list(c.covariates),
             "label": c.label_of(own["settings"]),
             "spec": own["effects"][0],
             "parameters": {
@@ -394,7 +397,8 @@ def verdict(candidates, signals, *, calibration_cut=False):
             "spec": top["spec"],
             "cv_gain": top["cv_gain"],
             "text": (
-                f"{top['effect']} on {top['covariates'][0]} helps on failures it "
+                f"{top['effect']} on {' and '.join(top['covariates'])} helps on "
+                "failures it "
                 f"was not fitted to: +{top['cv_gain']:.1f} accuracy points "
                 "cross-validated over failures"
             ),

@@ -21,6 +21,7 @@ moves the threshold by zone-quantile steps (:func:`wet_cuts`) like the
 strength, and the folds fit it with the other parameters.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +38,7 @@ __all__ = [
     "SCREEN_OFFSETS",
     "Candidate",
     "CovariateEvidence",
+    "VariantGrid",
     "Family",
     "failure_units",
     "make_folds",
@@ -70,6 +72,74 @@ WET_QUANTILES = tuple(round(0.3 + 0.05 * k, 2) for k in range(13))
 WET_QUANTILE = 0.6
 
 
+def _merged(parts):
+    """One dict of settings from several, dict values joined key by key."""
+    out = {}
+    for part in parts:
+        for key, value in part.items():
+            if isinstance(value, dict) and isinstance(out.get(key), dict):
+                out[key] = {**out[key], **value}
+            else:
+                out[key] = value
+    return out
+
+
+class VariantGrid(Sequence):
+    """The variants of several settings searched together: every combination
+    of one entry from each axis, as one sequence (the last axis fastest).
+
+    Each axis is a tuple of dicts overriding a candidate's ``fixed``
+    settings; a combination is their union, dict-valued settings joined key
+    by key (one factor a class makes one ``factor_by_class``). The local
+    search moves one axis by one entry at a time (:meth:`neighbours`).
+
+    Examples
+    --------
+    >>> grid = VariantGrid(([{"f": {1: 0.5}}, {"f": {1: 2.0}}],
+    ...                     [{"f": {2: 0.5}}, {"f": {2: 1.0}}, {"f": {2: 2.0}}]))
+    >>> len(grid), grid.shape
+    (6, (2, 3))
+    >>> grid[grid.index((1, 0))]
+    {'f': {1: 2.0, 2: 0.5}}
+    >>> [grid.unravel(t) for t in grid.neighbours(grid.index((0, 1)))]
+    [(1, 1), (0, 0), (0, 2)]
+    """
+
+    def __init__(self, axes):
+        self.axes = tuple(tuple(dict(e) for e in axis) for axis in axes)
+        if not self.axes or not all(self.axes):
+            raise ValueError("a VariantGrid needs at least one non-empty axis")
+        self.shape = tuple(len(axis) for axis in self.axes)
+
+    def __len__(self):
+        return int(np.prod(self.shape))
+
+    def index(self, multi):
+        """The flat index of one entry per axis."""
+        return int(np.ravel_multi_index(tuple(multi), self.shape))
+
+    def unravel(self, t):
+        """The entry of each axis at flat index ``t``."""
+        return tuple(int(k) for k in np.unravel_index(int(t), self.shape))
+
+    def __getitem__(self, t):
+        if not -len(self) <= t < len(self):
+            raise IndexError(t)
+        multi = self.unravel(t % len(self))
+        return _merged(axis[k] for axis, k in zip(self.axes, multi, strict=True))
+
+    def neighbours(self, t):
+        """Flat indices one entry away along one axis, axis by axis."""
+        multi = self.unravel(t)
+        out = []
+        for d, n in enumerate(self.shape):
+            for step in (-1, 1):
+                k = multi[d] + step
+                if 0 <= k < n:
+                    out.append(self.index((*multi[:d], k, *multi[d + 1 :])))
+        return out
+
+
 @dataclass
 class Candidate:
     """An effect bound to a covariate, with fixed settings.
@@ -89,8 +159,9 @@ class Candidate:
     #: Alternatives of one fixed setting, searched as a third axis by the
     #: local search (the wet threshold of a continuous covariate, ascending):
     #: each a dict overriding ``fixed``; ``variant`` is the one read from the
-    #: errors, where the screen runs.
-    variants: tuple = ({},)
+    #: errors, where the screen runs. A :class:`VariantGrid` searches several
+    #: settings together (a factor for every class), one axis at a time.
+    variants: Sequence = ({},)
     variant: int = 0
     strength: str = ""
     #: +1 if the effect lengthens the runout (so i_cr must rise to
@@ -110,12 +181,21 @@ class Candidate:
         self.strength = self.strength or cls.strength
         self.lengthens = self.lengthens or cls.lengthens
         self.screen = cls.screen if self.screen is None else self.screen
+        # a form with its own, fewer levels screens at their middle
+        if not 0 <= self.screen < len(self.levels):
+            self.screen = len(self.levels) // 2
 
     @classmethod
     def of(cls, effect_class, covariate, form):
-        """The candidate of one of ``effect_class.candidate_forms``."""
+        """The candidate of one of ``effect_class.candidate_forms``: a form
+        with ``axes`` (several settings, each a tuple of dicts) and ``start``
+        (an entry of each) searches them together (:class:`VariantGrid`)."""
         form = dict(form)
-        variants = tuple(form.pop("variants", ({},)))
+        if "axes" in form:
+            variants = VariantGrid(form.pop("axes"))
+            form["variant"] = variants.index(form.pop("start"))
+        else:
+            variants = tuple(form.pop("variants", ({},)))
         return cls(
             effect_class.name,
             covariate,
@@ -129,6 +209,27 @@ class Candidate:
         )
 
     @property
+    def covariates(self):
+        """The covariates the candidate acts through (its own, then the
+        holding one of a two-covariate candidate)."""
+        hold = self.fixed.get("hold_covariate")
+        return (self.covariate,) if hold is None else (self.covariate, hold)
+
+    @property
+    def axes(self):
+        """How many settings the local search moves besides strength and
+        ``i_cr`` (0 or 1, or the axes of a :class:`VariantGrid`)."""
+        if isinstance(self.variants, VariantGrid):
+            return len(self.variants.shape)
+        return int(len(self.variants) > 1)
+
+    def variant_neighbours(self, t):
+        """Variant indices one step from ``t`` (one axis at a time)."""
+        if isinstance(self.variants, VariantGrid):
+            return self.variants.neighbours(t)
+        return [u for u in (t - 1, t + 1) if 0 <= u < len(self.variants)]
+
+    @property
     def label(self):
         """Name of the candidate, with the settings read from the errors."""
         return self.label_of({**self.fixed, **self.variants[self.variant]})
@@ -136,13 +237,29 @@ class Candidate:
     def label_of(self, settings):
         """Name of the candidate with ``settings`` (a fitted threshold)."""
         extra = ""
-        if "classes" in settings:
+        if settings.get("factor_by_class"):
+            extra = (
+                " per class ("
+                + ", ".join(
+                    f"{c} x{f:g}"
+                    for c, f in sorted(settings["factor_by_class"].items())
+                )
+                + ")"
+            )
+        elif settings.get("classes"):
             way = "rougher" if self.lengthens < 0 else "smoother"
             extra = f" class {settings['classes'][0]} {way}"
         elif settings.get("wet_classes"):
             extra = f" class {settings['wet_classes'][0]}"
         elif "threshold" in settings:
             extra = f" >= {settings['threshold']:g}"
+        if settings.get("hold_covariate"):
+            shares = settings.get("share_by_class") or {}
+            extra += (
+                f" held by {settings['hold_covariate']} ("
+                + ", ".join(f"{c} x{v:g}" for c, v in sorted(shares.items()))
+                + ")"
+            )
         return f"{self.effect} x {self.covariate}{extra}"
 
     @property
@@ -300,7 +417,7 @@ class CovariateEvidence:
         share of path over the class with its runout error (cell shares of FP
         minus FN breaking ties); ``(None, None)`` without such a class."""
         in_zone, err, rho = self._shares()
-        usable = [c for c, s in in_zone.items() if s >= 0.02 and c >= 0]
+        usable = self.usable_classes()
         if not usable:
             return None, None
         fp, fn = err["FP"], err["FN"]
@@ -311,6 +428,11 @@ class CovariateEvidence:
             usable, key=lambda c: (rho.get(c, 0.0), fp.get(c, 0) - fn.get(c, 0), c)
         )
         return rough, smooth
+
+    def usable_classes(self):
+        """The classes with at least 2 % of the zone, ascending."""
+        in_zone = _class_shares(self.values, self._emap.zone)
+        return sorted(c for c, share in in_zone.items() if share >= 0.02 and c >= 0)
 
     def wettest_class(self):
         """The class of the smallest rho (cell shares of TP minus FN breaking
@@ -395,7 +517,14 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
       :func:`wet_cuts` as its ``variants`` for the local search;
     - ``bed_entrainment`` x continuous (non-negative) that is a length
       (:data:`LENGTH_UNITS`) or declares no units: the covariate is the
-      erodible depth (m), strength ``E``.
+      erodible depth (m), strength ``E``;
+    - ``landcover_roughness`` x categorical with at least three classes: a
+      factor for every class, fitted class by class (a :class:`VariantGrid`);
+    - two covariates together, the continuous and the categorical one whose
+      signals come first of their kind
+      (:meth:`~landlab_dipm.effects.Effect.pair_forms`): ``water_uptake``
+      wet at or above a threshold of the first, each class of the second
+      holding its own share of the softening.
     """
     from ..effects.registry import BUILTIN_EFFECTS
 
@@ -403,6 +532,7 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
     builtin = list(BUILTIN_EFFECTS.values())
     classes = builtin + [c for c in candidate_classes() if c not in builtin]
     out = []
+    evidences = {}
     for name, values in covariates.items():
         kind = "categorical" if kinds.get(name) == "categorical" else "continuous"
         evidence = CovariateEvidence(
@@ -410,10 +540,31 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
         )
         if kind != "categorical" and not evidence.has_contrast():
             continue
+        evidences[name] = evidence
         for cls in classes:
             if kind not in cls.covariate_kinds:
                 continue
             out.extend(
                 Candidate.of(cls, name, form) for form in cls.candidate_forms(evidence)
             )
+    pair = _signal_pair(signals, evidences)
+    if pair is not None:
+        for cls in classes:
+            out.extend(
+                Candidate.of(cls, pair[0].name, form) for form in cls.pair_forms(*pair)
+            )
     return out
+
+
+def _signal_pair(signals, evidences):
+    """``(continuous, categorical)`` evidence: the covariate of each kind
+    whose signal comes first (signals are strongest first); None without
+    both."""
+    first = {}
+    for sig in signals or ():
+        ev = evidences.get(sig["covariate"])
+        if ev is not None:
+            first.setdefault(ev.kind, ev)
+    if "continuous" in first and "categorical" in first:
+        return first["continuous"], first["categorical"]
+    return None

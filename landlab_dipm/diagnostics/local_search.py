@@ -41,7 +41,9 @@ def compass(runner, cand, start, budget, known=None, max_time=None, *, free_n=Fa
     failures it does not touch, so the ridge of good fits runs diagonally.
     A candidate with variants of a setting (the wet threshold of a
     continuous covariate, :attr:`~.candidates.Candidate.variants`) is also
-    polled one variant either side. It moves to the best of them if that is
+    polled one variant either side; one with a
+    :class:`~.candidates.VariantGrid` (a factor for every class) one entry
+    either side along each of its axes. It moves to the best of them if that is
     better and stops when none is or ``budget`` runs are spent. With
     ``free_n`` it also polls one step of ``n`` either side, so that the
     strength, i_cr and n are fitted together (the time budget's last phase,
@@ -67,12 +69,14 @@ def compass(runner, cand, start, budget, known=None, max_time=None, *, free_n=Fa
             seen[p] = mark_runaway(res, max_time)
 
     def neighbours(here):
-        polls = grid_neighbours(here, shape, dims=(0, 2), diagonal=True)
-        polls += grid_neighbours(here, shape, dims=(3,))
+        s, i, j, t = here
+        plane = grid_neighbours(here, shape, dims=(0, 2), diagonal=True)
+        polls = [(q, _steps(q, here)) for q in plane]
+        polls += [((s, i, j, u), 1) for u in cand.variant_neighbours(t)]
         if free_n:
-            polls += grid_neighbours(here, shape, dims=(1,))
+            polls += [(q, 1) for q in grid_neighbours(here, shape, dims=(1,))]
         # the axis moves first, so that a cut budget keeps them
-        return sorted(polls, key=lambda q: _steps(q, here))
+        return [q for q, _ in sorted(polls, key=lambda qs: qs[1])]
 
     def better(here, polls):
         top = max(seen, key=lambda p: counted_accuracy(seen[p]))

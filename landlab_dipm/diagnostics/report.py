@@ -212,6 +212,23 @@ def _significant_text():
     )
 
 
+def _param_text(value):
+    """A parameter in a table cell (a class table as ``1: 2.5 / 3: 0.4``).
+
+    Examples
+    --------
+    >>> _param_text(0.25), _param_text({"1": 2.5, "3": 0.4}), _param_text([1, 2])
+    ('0.25', '1: 2.5 / 3: 0.4', '1 / 2')
+    """
+    if isinstance(value, float):
+        return _fmt(value, "g")
+    if isinstance(value, dict):
+        return " / ".join(f"{k}: {_param_text(v)}" for k, v in value.items())
+    if isinstance(value, (list, tuple)):
+        return " / ".join(_param_text(v) for v in value)
+    return str(value)
+
+
 def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
     area = diag.area
     b = data["baseline"]
@@ -319,9 +336,9 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
     ]
     for c in data["candidates"]:
         params = ", ".join(
-            f"{k}={_fmt(v, 'g') if isinstance(v, float) else v}"
+            f"{k}={_param_text(v)}"
             for k, v in c["parameters"].items()
-            if k not in ("covariate",)
+            if k not in ("covariate",) and v not in (None, [], (), {})
         )
         lines.append(
             f"| {c['label']} | {_fmt(c.get('cv_gain'), '+.1f')} | "

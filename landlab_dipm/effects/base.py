@@ -108,6 +108,26 @@ class Effect:
         """
         return [{"fixed": {"covariate": evidence.name}}]
 
+    @classmethod
+    def pair_forms(cls, evidence, other):
+        """The settings a diagnosis proposes on two covariates together.
+
+        Parameters
+        ----------
+        evidence, other : object
+            What the baseline's errors say of a continuous covariate and of
+            a categorical one (the first of each kind among the signals, see
+            ``landlab_dipm.diagnostics.candidates.propose_candidates``).
+
+        Returns
+        -------
+        list of dict
+            As :meth:`candidate_forms`, the candidate bound to
+            ``evidence.name``; ``axes`` and ``start`` (several settings
+            searched together) are allowed too. The default: none.
+        """
+        return []
+
     def __init__(self, **params):
         unknown = set(params) - set(self.default_params())
         if unknown:

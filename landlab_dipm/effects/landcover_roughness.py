@@ -6,6 +6,7 @@ Each column takes the class ``c`` of the covariate at its nearest node and
 
     n_i = \begin{cases}
         n_c & c \in \texttt{n\_by\_class} \\
+        f_c \, n_{base,i} & c \in \texttt{factor\_by\_class} \\
         f \, n_{base,i} & c \in \texttt{classes} \\
         n_{base,i} & \text{otherwise}
     \end{cases}
@@ -13,9 +14,10 @@ Each column takes the class ``c`` of the covariate at its nearest node and
 where ``n_base`` is the column's own ``n`` when the run starts (the
 component's ``manning_n``, kept in the per-particle array ``n_base``) and
 ``f`` is ``factor``. The single scalar ``factor`` is the calibratable form
-("forest is ``factor`` times rougher"); ``n_by_class`` sets absolute values
-per class for users who know them. Nodes without data (NaN) and columns off the
-grid keep ``n_base``.
+("forest is ``factor`` times rougher"); ``factor_by_class`` gives every class
+its own factor ``f_c`` (the per-class form a diagnosis fits, one factor a
+class); ``n_by_class`` sets absolute values per class for users who know
+them. Nodes without data (NaN) and columns off the grid keep ``n_base``.
 
 The module also holds the small helpers the covariate-bound built-in effects
 share (:func:`covariate_field`, :func:`class_codes`, :func:`at_particles`).
@@ -101,8 +103,11 @@ class LandcoverRoughness(Effect):
         Classes whose columns get ``factor * n_base`` (default 1, forest).
     factor : float
         Multiplier of ``n`` on ``classes``; the calibratable parameter.
+    factor_by_class : dict of int to float, optional
+        Multiplier of ``n`` per class; takes precedence over ``factor``.
     n_by_class : dict of int to float, optional
-        Absolute ``n`` per class (s m^-1/3); takes precedence over ``factor``.
+        Absolute ``n`` per class (s m^-1/3); takes precedence over both
+        factors.
 
     Examples
     --------
@@ -138,14 +143,44 @@ class LandcoverRoughness(Effect):
     lengthens = -1
     covariate_kinds = ("categorical",)
 
+    #: Factors a class may take in the per-class candidate (one search axis
+    #: a class), about 1.6 apart; the middle one (1.0) leaves a class as the
+    #: baseline has it.
+    class_levels = (0.25, 0.4, 0.63, 1.0, 1.6, 2.5, 4.0)
+    #: The per-class candidate is proposed with at least this many classes
+    #: (with two, the single-class candidates and n say the same).
+    min_classes_per_class = 3
+
     @classmethod
     def candidate_forms(cls, evidence):
         """Rougher on the class whose paths go with running too far, smoother
-        on the one whose paths go with running too short."""
+        on the one whose paths go with running too short, and (with at least
+        :attr:`min_classes_per_class` classes) a factor for every class,
+        fitted class by class (``factor_by_class``; its search starts with
+        the rough class one level up and the smooth one one level down)."""
         rough, smooth = evidence.extreme_classes()
         if rough is None:
             return []
         name = evidence.name
+        forms = []
+        usable = evidence.usable_classes()
+        if len(usable) >= cls.min_classes_per_class:
+            one = cls.class_levels.index(1.0)
+            start = tuple(
+                one + (c == rough) - (c == smooth and smooth != rough) for c in usable
+            )
+            forms.append(
+                {
+                    "fixed": {"covariate": name, "classes": ()},
+                    "why": "a factor for every class, fitted",
+                    "levels": (1.0,),
+                    "axes": tuple(
+                        tuple({"factor_by_class": {c: f}} for f in cls.class_levels)
+                        for c in usable
+                    ),
+                    "start": start,
+                }
+            )
         return [
             {
                 "fixed": {"covariate": name, "classes": (rough,)},
@@ -157,16 +192,18 @@ class LandcoverRoughness(Effect):
                 "levels": cls.smoother_levels,
                 "lengthens": 1,
             },
+            *forms,
         ]
 
     @classmethod
     def default_params(cls):
         """``covariate="landcover"``, ``classes=(1,)``, ``factor=2.0``,
-        ``n_by_class=None``."""
+        ``factor_by_class=None``, ``n_by_class=None``."""
         return {
             "covariate": "landcover",
             "classes": (1,),
             "factor": 2.0,
+            "factor_by_class": None,
             "n_by_class": None,
         }
 
@@ -176,26 +213,29 @@ class LandcoverRoughness(Effect):
         self.requires = (covariate_field(p["covariate"]),)
         p["classes"] = class_codes(p["classes"], "classes")
         p["factor"] = float(p["factor"])
-        table = p["n_by_class"]
-        if table is not None:
-            if not hasattr(table, "items"):
-                raise ValueError(
-                    f"effect {self.name!r}: n_by_class must map class -> n, "
-                    f"got {table!r}"
-                )
-            clean = {}
-            for key, value in table.items():
-                (code,) = class_codes(key, "n_by_class")
-                n = float(value)
-                if not (math.isfinite(n) and n > 0):
-                    raise ValueError(
-                        f"effect {self.name!r}: n_by_class[{code}] must be > 0, "
-                        f"got {value!r}"
-                    )
-                clean[code] = n
-            p["n_by_class"] = dict(sorted(clean.items()))
+        for key, what in (("factor_by_class", "factor"), ("n_by_class", "n")):
+            p[key] = self._class_table(p[key], key, what)
         self._factor_at_node = None
         self._n_at_node = None
+
+    def _class_table(self, table, key, what):
+        """``{class: positive float}`` sorted by class, or None."""
+        if table is None:
+            return None
+        if not hasattr(table, "items"):
+            raise ValueError(
+                f"effect {self.name!r}: {key} must map class -> {what}, got {table!r}"
+            )
+        clean = {}
+        for code, value in table.items():
+            (c,) = class_codes(code, key)
+            v = float(value)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(
+                    f"effect {self.name!r}: {key}[{c}] must be > 0, got {value!r}"
+                )
+            clean[c] = v
+        return dict(sorted(clean.items()))
 
     def setup(self, grid, particles):
         """Keep each column's baseline ``n`` and tabulate the classes at node."""
@@ -203,6 +243,8 @@ class LandcoverRoughness(Effect):
         codes = node_classes(grid.at_node[self.requires[0]])
         factor = np.ones(codes.shape)
         factor[np.isin(codes, self.params["classes"])] = self.params["factor"]
+        for code, f in (self.params["factor_by_class"] or {}).items():
+            factor[codes == code] = f
         n_abs = np.full(codes.shape, np.nan)
         for code, n in (self.params["n_by_class"] or {}).items():
             n_abs[codes == code] = n

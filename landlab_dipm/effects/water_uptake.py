@@ -29,6 +29,12 @@ land-cover class 4, water: the river) or a continuous one with ``threshold``
 (``wet`` where the covariate is at least the threshold, e.g. ``wetness >= 0.8``).
 Giving ``threshold`` selects the continuous form. The covariate is read at
 setup; nodes without data (NaN) are dry.
+
+A second, categorical covariate (``hold_covariate``, e.g. land cover) may say
+how much of the softening each class lets act: with ``share_by_class``
+``{c: s_c}`` a column over class ``c`` softens by ``rho_w s_c w`` (roots that
+hold the wet ground: ``s_c < 1`` under forest). Classes not listed, and nodes
+without data, keep the whole reduction (``s = 1``).
 """
 
 import math
@@ -64,6 +70,11 @@ class WaterUptake(Effect):
         Relative fall of ``tan(i_cr)`` of a saturated column, in [0, 1].
     dry_rate : float
         Drying rate ``r_d`` (1/s) away from wet ground.
+    hold_covariate : str, optional
+        Categorical covariate whose classes hold a share of the softening.
+    share_by_class : dict of int to float, optional
+        Share ``s_c`` in [0, 1] of the reduction acting over class ``c`` of
+        ``hold_covariate`` (1 for the others).
 
     Examples
     --------
@@ -129,10 +140,50 @@ class WaterUptake(Effect):
             }
         ]
 
+    #: Shares of the softening a class of the holding covariate may take in
+    #: the two-covariate candidate (one search axis a class).
+    share_levels = (0.0, 0.33, 0.67, 1.0)
+
+    @classmethod
+    def pair_forms(cls, evidence, other):
+        """Wet at or above a threshold of ``evidence`` (as the one-covariate
+        form), each class of ``other`` letting its own share of the
+        softening act: the threshold and a share a class fitted together.
+        The search starts from the threshold read from the errors, every
+        share 1 except the class whose paths go with running too far (held,
+        at 0.33)."""
+        read = evidence.wet_thresholds()
+        usable = other.usable_classes()
+        if read is None or len(usable) < 2:
+            return []
+        cut, cuts = read
+        held, _ = other.extreme_classes()
+        whole = len(cls.share_levels) - 1
+        return [
+            {
+                "fixed": {
+                    "covariate": evidence.name,
+                    "rate": cls.candidate_rate,
+                    "hold_covariate": other.name,
+                },
+                "why": f"wet at or above a threshold of {evidence.name}, each "
+                f"class of {other.name} holding its own share",
+                "axes": (
+                    tuple({"threshold": t} for t in cuts),
+                    *(
+                        tuple({"share_by_class": {c: v}} for v in cls.share_levels)
+                        for c in usable
+                    ),
+                ),
+                "start": (cuts.index(cut), *(whole - 2 * (c == held) for c in usable)),
+            }
+        ]
+
     @classmethod
     def default_params(cls):
         """``covariate="landcover"``, ``wet_classes=(4,)``, ``threshold=None``,
-        ``rate=0.05``, ``reduction=0.5``, ``dry_rate=0.0``."""
+        ``rate=0.05``, ``reduction=0.5``, ``dry_rate=0.0``,
+        ``hold_covariate=None``, ``share_by_class=None``."""
         return {
             "covariate": "landcover",
             "wet_classes": (4,),
@@ -140,6 +191,8 @@ class WaterUptake(Effect):
             "rate": 0.05,
             "reduction": 0.5,
             "dry_rate": 0.0,
+            "hold_covariate": None,
+            "share_by_class": None,
         }
 
     def __init__(self, **params):
@@ -165,7 +218,36 @@ class WaterUptake(Effect):
                 )
         for key in ("rate", "reduction", "dry_rate"):
             p[key] = float(p[key])
+        p["share_by_class"] = self._shares(p["share_by_class"])
+        if p["share_by_class"] and p["hold_covariate"] is None:
+            raise ValueError(
+                f"effect {self.name!r}: share_by_class needs hold_covariate "
+                "(the categorical covariate whose classes they are)"
+            )
+        if p["hold_covariate"] is not None:
+            self.requires += (covariate_field(p["hold_covariate"]),)
         self._wet_at_node = None
+        self._share_at_node = None
+
+    def _shares(self, table):
+        if table is None:
+            return None
+        if not hasattr(table, "items"):
+            raise ValueError(
+                f"effect {self.name!r}: share_by_class must map class -> share, "
+                f"got {table!r}"
+            )
+        clean = {}
+        for code, value in table.items():
+            (c,) = class_codes(code, "share_by_class")
+            v = float(value)
+            if not 0.0 <= v <= 1.0:
+                raise ValueError(
+                    f"effect {self.name!r}: share_by_class[{c}] must be in "
+                    f"[0, 1], got {value!r}"
+                )
+            clean[c] = v
+        return dict(sorted(clean.items()))
 
     def wet_at_node(self, grid):
         """Boolean wet mask at node from the covariate."""
@@ -180,6 +262,13 @@ class WaterUptake(Effect):
         particles.add_array("water", 0.0)
         particles.add_array("tan_icr_base")[:] = particles.tan_icr
         self._wet_at_node = self.wet_at_node(grid)
+        self._share_at_node = None
+        if self.params["hold_covariate"] is not None:
+            codes = node_classes(grid.at_node[self.requires[1]])
+            share = np.ones(codes.shape)
+            for code, v in (self.params["share_by_class"] or {}).items():
+                share[codes == code] = v
+            self._share_at_node = share
 
     def update(self, grid, particles, dt):
         """Advance ``water`` by ``dt`` and set ``particles.tan_icr``."""
@@ -193,4 +282,7 @@ class WaterUptake(Effect):
         w[rising] = 1.0 - (1.0 - w[rising]) * math.exp(-p["rate"] * dt)
         if p["dry_rate"] > 0.0:
             w[drying] *= math.exp(-p["dry_rate"] * dt)
-        particles.tan_icr[:] = particles.tan_icr_base * (1.0 - p["reduction"] * w)
+        soften = p["reduction"] * w
+        if self._share_at_node is not None:
+            soften = soften * at_particles(self._share_at_node, node, 1.0)
+        particles.tan_icr[:] = particles.tan_icr_base * (1.0 - soften)

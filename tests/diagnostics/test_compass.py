@@ -108,3 +108,57 @@ def test_a_candidate_without_variants_keeps_its_setting():
     assert {p[3] for p in seen} == {0}
     best = max(seen, key=lambda p: seen[p]["accuracy_index"])
     assert (best[0], best[2]) == (PEAK[0], PEAK[1])
+
+
+def _per_class_candidate():
+    """A factor for each of three classes, as landcover_roughness proposes it."""
+    from landlab_dipm.effects import LandcoverRoughness
+
+    levels = LandcoverRoughness.class_levels
+    axes = tuple(tuple({"factor_by_class": {c: f}} for f in levels) for c in (1, 2, 3))
+    one = levels.index(1.0)
+    return Candidate.of(
+        LandcoverRoughness,
+        "landcover",
+        {
+            "fixed": {"covariate": "landcover", "classes": ()},
+            "levels": (1.0,),
+            "axes": axes,
+            "start": (one + 1, one, one - 1),
+        },
+    )
+
+
+def test_a_factor_for_every_class_is_fitted_axis_by_axis():
+    cand = _per_class_candidate()
+    grid = cand.variants
+    assert cand.axes == 3 and grid.shape == (7, 7, 7)
+    assert cand.settings(0)["factor_by_class"] == {1: 1.6, 2: 1.0, 3: 0.63}
+    assert cand.label == (
+        "landcover_roughness x landcover per class (1 x1.6, 2 x1, 3 x0.63)"
+    )
+    assert "factor_by_class=1:1.6|2:1.0|3:0.63" in cand.spec(0)
+    # the best fit: class 1 at 4.0, class 2 at 0.63, class 3 at 0.25, i_cr 7 deg
+    peak = (6, 2, 0)
+    j_peak = ICR_VALUES.index(7.0)
+    where = {cand.spec(0, t): t for t in range(len(grid))}
+    asked = []
+
+    class Runner:
+        def run(self, jobs):
+            out = []
+            for params, effects in jobs:
+                assert params["manning_n"] == N_VALUES[N_INDEX]
+                t = where[effects[0]]
+                j = ICR_VALUES.index(params["critical_angle_deg"])
+                asked.append((t, j))
+                here = grid.unravel(t)
+                miss = sum(abs(a - b) for a, b in zip(here, peak, strict=True))
+                out.append({"accuracy_index": 70.0 - 1.5 * miss - 2 * abs(j - j_peak)})
+            return out
+
+    start = (0, N_INDEX, ICR_VALUES.index(5.0), cand.variant)
+    seen = _compass(Runner(), cand, start, budget=16 * cand.axes)
+    best = max(seen, key=lambda p: seen[p]["accuracy_index"])
+    assert grid.unravel(best[3]) == peak and best[2] == j_peak
+    assert len(asked) == len(set(asked)) <= 48

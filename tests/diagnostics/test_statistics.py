@@ -216,3 +216,71 @@ def test_bed_entrainment_only_on_lengths_or_covariates_without_units():
     values["depth"][0] = -1.0
     cands = propose_candidates(emap, values, kinds, units=units)
     assert "depth" not in [c.covariate for c in cands if c.effect == "bed_entrainment"]
+
+
+def test_a_factor_for_every_class_starts_from_the_errors():
+    # error cells cycle TP, FP, FN, outside (codes 1, 2, 3, 0); land cover
+    # is class 1 under every FP (paths there run too far: rougher), class 3
+    # under every FN (too short: smoother), classes 2 and 5 under the TP
+    from landlab_dipm.diagnostics.candidates import VariantGrid, propose_candidates
+    from landlab_dipm.effects import LandcoverRoughness
+
+    emap = _error_map()
+    code = emap.classes
+    cover = np.where(code == 2, 1.0, np.where(code == 3, 3.0, 2.0))
+    cover[(code == 1) & (np.arange(code.size) % 8 == 0)] = 5.0
+    cands = propose_candidates(emap, {"lc": cover}, {"lc": "categorical"})
+    (per_class,) = [c for c in cands if isinstance(c.variants, VariantGrid)]
+    assert per_class.effect == "landcover_roughness" and per_class.levels == (1.0,)
+    assert per_class.screen == 0  # its one strength level is where it screens
+    levels = LandcoverRoughness.class_levels
+    start = per_class.settings(0)["factor_by_class"]
+    assert start == {1: levels[4], 2: 1.0, 3: levels[2], 5: 1.0}
+    assert per_class.axes == 4 and per_class.variants.shape == (7,) * 4
+    # the single-class forms stay: rougher on 1, smoother on 3
+    single = {c.label for c in cands if not isinstance(c.variants, VariantGrid)}
+    assert {"landcover_roughness x lc class 1 rougher",
+            "landcover_roughness x lc class 3 smoother"} <= single  # fmt: skip
+    # with two classes, no per-class candidate
+    two = np.where(code == 2, 1.0, 2.0)
+    cands = propose_candidates(emap, {"lc": two}, {"lc": "categorical"})
+    assert not [c for c in cands if isinstance(c.variants, VariantGrid)]
+
+
+def test_two_covariates_in_one_candidate_where_the_signals_point():
+    # the continuous and the categorical covariate whose signals come first
+    # of their kind make one water_uptake candidate held per class
+    from landlab_dipm.diagnostics.candidates import VariantGrid, propose_candidates
+    from landlab_dipm.effects import WaterUptake
+
+    emap = _error_map()
+    code = emap.classes
+    rng = np.random.default_rng(1)
+    wet = np.where(code == 3, 0.9, 0.3) + rng.uniform(0.0, 0.05, code.size)
+    decoy = rng.uniform(0.0, 1.0, code.size)
+    cover = np.where(code == 2, 1.0, np.where(code == 3, 3.0, 2.0))
+    values = {"decoy": decoy, "wet": wet, "lc": cover}
+    kinds = {"decoy": "continuous", "wet": "continuous", "lc": "categorical"}
+    signals = [{"covariate": k, "statistic": "smd"} for k in ("wet", "lc", "decoy")]
+    cands = propose_candidates(emap, values, kinds, signals)
+    pairs = [c for c in cands if len(c.covariates) == 2]
+    assert [c.covariates for c in pairs] == [("wet", "lc")]
+    (pair,) = pairs
+    assert isinstance(pair.variants, VariantGrid) and pair.axes == 4
+    assert pair.levels == WaterUptake.levels
+    start = pair.settings(pair.screen)
+    # held where the paths run too far (class 1, under the FP), 1 elsewhere
+    assert start["share_by_class"] == {1: 0.33, 2: 1.0, 3: 1.0}
+    assert start["hold_covariate"] == "lc" and start["threshold"] > 0.3
+    assert pair.label.startswith("water_uptake x wet >= ")
+    assert pair.label.endswith(" held by lc (1 x0.33, 2 x1, 3 x1)")
+    effect = WaterUptake(**start)
+    assert effect.requires == ("covariate__wet", "covariate__lc")
+    # the decoy first among the signals: the pair is on the decoy instead
+    signals.insert(0, {"covariate": "decoy", "statistic": "smd"})
+    cands = propose_candidates(emap, values, kinds, signals)
+    assert [c.covariates for c in cands if len(c.covariates) == 2] == [("decoy", "lc")]
+    # no categorical covariate: no pair
+    del values["lc"]
+    cands = propose_candidates(emap, values, kinds, signals)
+    assert not [c for c in cands if len(c.covariates) == 2]

@@ -49,6 +49,29 @@ def test_absolute_n_by_class_wins_over_factor():
     assert p.manning_n.tolist() == [0.2, 0.3, 0.1, 0.02, 0.1]
 
 
+def test_a_factor_for_every_class():
+    # hand-computed: n_base 0.1 (0.08 for the last column) times each class's
+    # own factor; factor_by_class overrides the scalar factor on its classes,
+    # n_by_class overrides both; NaN and off-grid keep n_base
+    grid = _stripes()
+    p = _state(6)
+    p.manning_n[:] = [0.1, 0.1, 0.1, 0.1, 0.1, 0.08]
+    effect = LandcoverRoughness(
+        classes=[1, 2], factor=3.0, factor_by_class={1: 2.5, 3: 0.4},
+        n_by_class={4: 0.02},
+    )  # fmt: skip
+    effect.setup(grid, p)
+    p.node[:] = [0, 1, 2, 3, 4, 7]  # classes 1, 2, 3, 4, NaN, 3
+    effect.update(grid, p, 0.5)
+    np.testing.assert_allclose(
+        p.manning_n, [0.25, 0.3, 0.04, 0.02, 0.1, 0.032], rtol=1e-15
+    )
+    with pytest.raises(ValueError, match=r"factor_by_class\[2\] must be > 0"):
+        LandcoverRoughness(factor_by_class={2: -1.0})
+    with pytest.raises(ValueError, match="factor_by_class must map"):
+        LandcoverRoughness(factor_by_class=2.0)
+
+
 def test_component_sees_the_class_n(runout):
     lc = lambda g: np.where(g.y_of_node < 95.0, 1.0, 2.0)  # noqa: E731
     dipm, grid = runout([LandcoverRoughness(factor=2.0)], landcover=lc)

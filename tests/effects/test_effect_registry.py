@@ -45,6 +45,7 @@ def test_values_are_typed():
         "covariate": "landcover",
         "classes": (1, 2),
         "factor": 3.0,
+        "factor_by_class": None,
         "n_by_class": {4: 0.02},
     }
     effect = make_effect("water_uptake:covariate=wetness,threshold=0.8,rate=0.1")
@@ -55,8 +56,15 @@ def test_values_are_typed():
     "effect",
     [
         LandcoverRoughness(classes=[1, 2], factor=1.7, n_by_class={3: 0.04}),
+        LandcoverRoughness(classes=(), factor_by_class={1: 2.5, 2: 0.4, 4: 1.0}),
         WaterUptake(covariate="wetness", threshold=0.75, rate=0.3, dry_rate=0.01),
         WaterUptake(wet_classes=[4, 5], reduction=0.9),
+        WaterUptake(
+            covariate="wetness",
+            threshold=0.7,
+            hold_covariate="landcover",
+            share_by_class={1: 0.33, 3: 0.0},
+        ),  # fmt: skip
         BedEntrainment(covariate="regolith", E=0.002, min_speed=1.0, reset=False),
     ],
 )

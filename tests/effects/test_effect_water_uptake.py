@@ -116,3 +116,35 @@ def test_bad_parameters():
     assert WaterUptake(covariate="wetness", threshold=0.8).requires == (
         "covariate__wetness",
     )
+
+
+def test_classes_of_a_second_covariate_hold_a_share_of_the_softening():
+    # hand-computed: a saturated column (w = 1 after a long time at rate 1)
+    # softens by reduction x share of its class: 0.6 x 0.25 over class 1,
+    # 0.6 x 1 over class 2 (not listed), 0 where dry
+    from landlab import RasterModelGrid
+
+    from landlab_dipm.particles import ParticleState
+
+    grid = RasterModelGrid((2, 3), xy_spacing=10.0)
+    grid.add_field("covariate__wetness", np.array([0.9, 0.9, 0.1] * 2))
+    grid.add_field("covariate__landcover", np.array([1.0, 2.0, 1.0] * 2))
+    z = np.zeros(3)
+    p = ParticleState.create(z, z, np.ones(3), np.ones(3), manning_n=0.1, tan_icr=0.2)
+    effect = WaterUptake(
+        covariate="wetness", threshold=0.5, rate=1.0, reduction=0.6,
+        hold_covariate="landcover", share_by_class={1: 0.25},
+    )  # fmt: skip
+    assert effect.requires == ("covariate__wetness", "covariate__landcover")
+    effect.setup(grid, p)
+    p.node[:] = [0, 1, 2]
+    for _ in range(400):
+        effect.update(grid, p, 0.1)
+    np.testing.assert_allclose(p.water, [1.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(
+        p.tan_icr, [0.2 * (1 - 0.15), 0.2 * (1 - 0.6), 0.2], rtol=1e-12
+    )
+    with pytest.raises(ValueError, match="needs hold_covariate"):
+        WaterUptake(covariate="wetness", threshold=0.5, share_by_class={1: 0.5})
+    with pytest.raises(ValueError, match=r"share_by_class\[1\] must be in"):
+        WaterUptake(hold_covariate="landcover", share_by_class={1: 1.5})
