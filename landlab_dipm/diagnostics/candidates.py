@@ -253,6 +253,8 @@ class Candidate:
             extra = f" class {settings['wet_classes'][0]}"
         elif "threshold" in settings:
             extra = f" >= {settings['threshold']:g}"
+            if settings.get("ramp"):
+                extra += f" ramp {settings['ramp']:g}"
         if settings.get("hold_covariate"):
             shares = settings.get("share_by_class") or {}
             extra += (
@@ -466,6 +468,26 @@ class CovariateEvidence:
             cuts = sorted({*cuts, cut})
         return cut, cuts
 
+    def ramp_widths(self):
+        """Ramps a wet candidate may take: 0 (the step), then half, one and
+        two interquartile ranges of the covariate over the zone (4
+        significant digits, distinct, ascending).
+
+        Examples
+        --------
+        >>> from types import SimpleNamespace
+        >>> v = np.linspace(0.0, 1.0, 101)
+        >>> ev = CovariateEvidence("w", v, "continuous",
+        ...                        SimpleNamespace(zone=np.ones(101, bool)))
+        >>> ev.ramp_widths()
+        (0.0, 0.25, 0.5, 1.0)
+        """
+        v = self.values[self._emap.zone]
+        v = v[np.isfinite(v)]
+        iqr = float(np.subtract(*np.quantile(v, [0.75, 0.25])))
+        widths = {0.0} | {float(f"{k * iqr:.4g}") for k in (0.5, 1.0, 2.0) if iqr > 0}
+        return tuple(sorted(widths))
+
     def is_length(self):
         """Whether the covariate is a length (:data:`LENGTH_UNITS`) or
         declares no units."""
@@ -514,7 +536,8 @@ def propose_candidates(emap, covariates, kinds, signals=(), *, labels=None, unit
       (strength: ``reduction``);
     - ``water_uptake`` x continuous: wet at or above :func:`wet_threshold`
       (strength: ``reduction``), with the other thresholds of
-      :func:`wet_cuts` as its ``variants`` for the local search;
+      :func:`wet_cuts` and the ramps of :meth:`CovariateEvidence.ramp_widths`
+      as its two axes for the local search (a :class:`VariantGrid`);
     - ``bed_entrainment`` x continuous (non-negative) that is a length
       (:data:`LENGTH_UNITS`) or declares no units: the covariate is the
       erodible depth (m), strength ``E``;

@@ -30,6 +30,16 @@ land-cover class 4, water: the river) or a continuous one with ``threshold``
 Giving ``threshold`` selects the continuous form. The covariate is read at
 setup; nodes without data (NaN) are dry.
 
+On a continuous covariate ``v`` the ground may also grow wet gradually: with a
+``ramp`` ``D > 0`` (in the covariate's units) the wetness of the ground is
+
+.. math:: g(v) = \min(1, \max(0, (v - t) / D + 1/2)),
+
+rising from 0 at ``t - D/2`` to 1 at ``t + D/2`` (``t``: the ``threshold``,
+where it is half wet; ``D = 0`` is the step above). A column's water then
+relaxes towards ``g``: ``w <- g + (w - g) exp(-r dt)`` where ``g > w``, and at
+``r_d`` where ``g < w``.
+
 A second, categorical covariate (``hold_covariate``, e.g. land cover) may say
 how much of the softening each class lets act: with ``share_by_class``
 ``{c: s_c}`` a column over class ``c`` softens by ``rho_w s_c w`` (roots that
@@ -64,6 +74,9 @@ class WaterUptake(Effect):
         when ``threshold`` is given.
     threshold : float, optional
         Wet where the (continuous) covariate is ``>= threshold``.
+    ramp : float
+        Width ``D`` (covariate units) over which the ground grows wet around
+        ``threshold``; 0: the step (default).
     rate : float
         Uptake rate ``r`` (1/s).
     reduction : float
@@ -114,7 +127,10 @@ class WaterUptake(Effect):
     @classmethod
     def candidate_forms(cls, evidence):
         """Wet: the class whose paths go with running too short, or at or above
-        the threshold read from the errors (the other thresholds as variants)."""
+        the threshold read from the errors (the other thresholds, and ramps
+        of :meth:`~landlab_dipm.diagnostics.candidates.CovariateEvidence.ramp_widths`
+        around each, searched from there: a monotone response that holds
+        the step)."""
         name, rate = evidence.name, cls.candidate_rate
         if evidence.kind == "categorical":
             wet = evidence.wettest_class()
@@ -134,9 +150,13 @@ class WaterUptake(Effect):
             {
                 "fixed": {"covariate": name, "rate": rate},
                 "why": f"wet at or above a threshold (the baseline runs "
-                f"too short above {cut:g}; fitted from there)",
-                "variants": tuple({"threshold": t} for t in cuts),
-                "variant": cuts.index(cut),
+                f"too short above {cut:g}; fitted from there), or growing wet "
+                "over a ramp around it",
+                "axes": (
+                    tuple({"threshold": t} for t in cuts),
+                    tuple({"ramp": d} for d in evidence.ramp_widths()),
+                ),
+                "start": (cuts.index(cut), 0),
             }
         ]
 
@@ -182,12 +202,13 @@ class WaterUptake(Effect):
     @classmethod
     def default_params(cls):
         """``covariate="landcover"``, ``wet_classes=(4,)``, ``threshold=None``,
-        ``rate=0.05``, ``reduction=0.5``, ``dry_rate=0.0``,
+        ``ramp=0.0``, ``rate=0.05``, ``reduction=0.5``, ``dry_rate=0.0``,
         ``hold_covariate=None``, ``share_by_class=None``."""
         return {
             "covariate": "landcover",
             "wet_classes": (4,),
             "threshold": None,
+            "ramp": 0.0,
             "rate": 0.05,
             "reduction": 0.5,
             "dry_rate": 0.0,
@@ -216,8 +237,15 @@ class WaterUptake(Effect):
                 raise ValueError(
                     f"effect {self.name!r}: wet_classes is empty and no threshold"
                 )
-        for key in ("rate", "reduction", "dry_rate"):
+        for key in ("rate", "reduction", "dry_rate", "ramp"):
             p[key] = float(p[key])
+        if not (math.isfinite(p["ramp"]) and p["ramp"] >= 0.0):
+            raise ValueError(f"effect {self.name!r}: ramp must be >= 0")
+        if p["ramp"] > 0.0 and p["threshold"] is None:
+            raise ValueError(
+                f"effect {self.name!r}: a ramp needs a threshold (a continuous "
+                "covariate)"
+            )
         p["share_by_class"] = self._shares(p["share_by_class"])
         if p["share_by_class"] and p["hold_covariate"] is None:
             raise ValueError(
@@ -227,6 +255,7 @@ class WaterUptake(Effect):
         if p["hold_covariate"] is not None:
             self.requires += (covariate_field(p["hold_covariate"]),)
         self._wet_at_node = None
+        self._g_at_node = None
         self._share_at_node = None
 
     def _shares(self, table):
@@ -257,11 +286,22 @@ class WaterUptake(Effect):
                 return values >= self.params["threshold"]
         return np.isin(node_classes(values), self.params["wet_classes"])
 
+    def wetness_at_node(self, grid):
+        """The ground's wetness ``g`` in [0, 1] at node (the ramp; 0 or 1
+        without one)."""
+        ramp = self.params["ramp"]
+        if ramp == 0.0:
+            return self.wet_at_node(grid).astype(float)
+        values = np.asarray(grid.at_node[self.requires[0]], dtype=float)
+        g = (values - self.params["threshold"]) / ramp + 0.5
+        return np.where(np.isfinite(g), np.clip(g, 0.0, 1.0), 0.0)
+
     def setup(self, grid, particles):
         """Add ``water`` (0) and ``tan_icr_base``; tabulate the wet nodes."""
         particles.add_array("water", 0.0)
         particles.add_array("tan_icr_base")[:] = particles.tan_icr
         self._wet_at_node = self.wet_at_node(grid)
+        self._g_at_node = self.wetness_at_node(grid) if self.params["ramp"] else None
         self._share_at_node = None
         if self.params["hold_covariate"] is not None:
             codes = node_classes(grid.at_node[self.requires[1]])
@@ -274,14 +314,22 @@ class WaterUptake(Effect):
         """Advance ``water`` by ``dt`` and set ``particles.tan_icr``."""
         p = self.params
         node = particles.node
-        wet = at_particles(self._wet_at_node, node, False)
         w = particles.water
         on = node >= 0
-        rising = on & wet
-        drying = on & ~wet
-        w[rising] = 1.0 - (1.0 - w[rising]) * math.exp(-p["rate"] * dt)
-        if p["dry_rate"] > 0.0:
-            w[drying] *= math.exp(-p["dry_rate"] * dt)
+        if self._g_at_node is None:
+            wet = at_particles(self._wet_at_node, node, False)
+            rising = on & wet
+            drying = on & ~wet
+            w[rising] = 1.0 - (1.0 - w[rising]) * math.exp(-p["rate"] * dt)
+            if p["dry_rate"] > 0.0:
+                w[drying] *= math.exp(-p["dry_rate"] * dt)
+        else:
+            g = at_particles(self._g_at_node, node, 0.0)
+            up = on & (g > w)
+            w[up] = g[up] + (w[up] - g[up]) * math.exp(-p["rate"] * dt)
+            if p["dry_rate"] > 0.0:
+                down = on & (g < w)
+                w[down] = g[down] + (w[down] - g[down]) * math.exp(-p["dry_rate"] * dt)
         soften = p["reduction"] * w
         if self._share_at_node is not None:
             soften = soften * at_particles(self._share_at_node, node, 1.0)

@@ -148,3 +148,45 @@ def test_classes_of_a_second_covariate_hold_a_share_of_the_softening():
         WaterUptake(covariate="wetness", threshold=0.5, share_by_class={1: 0.5})
     with pytest.raises(ValueError, match=r"share_by_class\[1\] must be in"):
         WaterUptake(hold_covariate="landcover", share_by_class={1: 1.5})
+
+
+def test_a_ramp_wets_the_ground_gradually():
+    # hand-computed: threshold 0.5, ramp 0.4: the ground's wetness g is 0 at
+    # v <= 0.3, 0.5 at 0.5, 0.75 at 0.6, 1 at v >= 0.7; from dry, a column's
+    # water is g (1 - exp(-r t)) exactly, then it keeps it on drier ground
+    # (no dry_rate) or dries towards g (with one)
+    from landlab import RasterModelGrid
+
+    from landlab_dipm.particles import ParticleState
+
+    grid = RasterModelGrid((2, 5), xy_spacing=10.0)
+    grid.add_field("covariate__wetness", np.array([0.2, 0.5, 0.6, 0.9, np.nan] * 2))
+    z = np.zeros(5)
+    p = ParticleState.create(z, z, np.ones(5), np.ones(5), manning_n=0.1, tan_icr=0.2)
+    effect = WaterUptake(
+        covariate="wetness", threshold=0.5, ramp=0.4, rate=0.5, reduction=0.8
+    )
+    effect.setup(grid, p)
+    p.node[:] = [0, 1, 2, 3, 4]
+    for _ in range(10):
+        effect.update(grid, p, 0.2)  # t = 2 s
+    g = np.array([0.0, 0.5, 0.75, 1.0, 0.0])
+    np.testing.assert_allclose(p.water, g * (1 - math.exp(-1.0)), rtol=1e-12)
+    np.testing.assert_allclose(p.tan_icr, 0.2 * (1 - 0.8 * p.water), rtol=1e-12)
+    p.node[:] = 1  # onto ground of g = 0.5: the wetter columns keep their water
+    before = p.water.copy()
+    effect.update(grid, p, 0.2)
+    rise = before < 0.5
+    np.testing.assert_array_equal(p.water[~rise], before[~rise])
+    assert (p.water[rise] > before[rise]).all()
+    drying = WaterUptake(
+        covariate="wetness", threshold=0.5, ramp=0.4, rate=0.5, dry_rate=0.1
+    )
+    drying.setup(grid, p)
+    p.water[:] = 1.0
+    drying.update(grid, p, 2.0)
+    np.testing.assert_allclose(p.water, 0.5 + 0.5 * math.exp(-0.2), rtol=1e-12)
+    with pytest.raises(ValueError, match="ramp must be >= 0"):
+        WaterUptake(covariate="wetness", threshold=0.5, ramp=-1.0)
+    with pytest.raises(ValueError, match="a ramp needs a threshold"):
+        WaterUptake(ramp=0.2)
