@@ -179,8 +179,8 @@ class ParameterGrid:
         ((3, 2), {'manning_n': 0.15, 'critical_angle_deg': 10.0})
         >>> g = ParameterGrid.from_ranges(
         ...     {"manning_n": "0.1"}, effect_params={"water_uptake.reduction": "0:1:3"})
-        >>> g.run_inputs((0, 1))[1][0].split(",")[4]
-        'reduction=0.5'
+        >>> [kv for kv in g.run_inputs((0, 1))[1][0].split(",") if "reduction" in kv]
+        ['reduction=0.5']
         >>> ParameterGrid.from_ranges({"manning_n": "-0.1,0.1"})
         Traceback (most recent call last):
         ...

@@ -292,8 +292,9 @@ def effect_to_spec(effect):
     >>> effect = WaterUptake(covariate="wetness", threshold=0.8)
     >>> spec = effect_to_spec(effect)
     >>> print(spec.replace(",", ", "))
-    water_uptake:covariate=wetness, wet_classes=none, threshold=0.8, rate=0.05,
-    reduction=0.5, dry_rate=0.0
+    water_uptake:covariate=wetness, wet_classes=none, threshold=0.8, ramp=0.0,
+    rate=0.05, reduction=0.5, dry_rate=0.0, hold_covariate=none,
+    share_by_class=none
     >>> make_effect(spec).params == effect.params
     True
     """
