@@ -2,7 +2,9 @@
 is none of the built-ins' forms (:mod:`validation.truths`).
 
 Eight areas hide one mechanism each (two areas a mechanism, on two
-terrains), two hide nothing (controls). The terrains, failures and
+terrains), two hide nothing (controls). A second set of eight (names ending
+``_2``) hides the same mechanisms set stronger, where they split an area;
+the two controls serve both sets. The terrains, failures and
 covariates come from :func:`landlab_dipm.synthetic.make_area`; the hidden
 physics and the mapper's outline (:func:`validation.mapper.mapper_outline`)
 do not. Three CRSs. The seeds were fixed when the suite was written, before
@@ -103,6 +105,87 @@ AREAS = {
         "seed": 308,
         "crs": "jgd9",
         "truth": (FastScour, {"rate": 0.05, "speed": 3.0}),
+        "covariates": ("soil_depth",),
+    },
+    # The second set (v2), added after v1's diagnoses: v1's truths cost a
+    # calibrated baseline only 1.4-2.1 points (the n and i_cr calibration
+    # absorbs them), within what the mapper's outlines let a fit gain by
+    # chance. v2 sets the same four mechanisms where they split an area:
+    # strong on some ground and absent on the rest (a sharp wet band, classes
+    # far apart, scour from low speeds). Seeds and parameters were fixed
+    # before any v2 area was made or diagnosed.
+    "soften_valley_2": {
+        "kind": "valley",
+        "seed": 401,
+        "crs": "jgd9",
+        "truth": (WetSoftening, {"reduction": 0.85, "low": 0.45, "high": 0.65}),
+        "covariates": ("wetness",),
+    },
+    "soften_hills_2": {
+        "kind": "hills",
+        "river": True,
+        "seed": 402,
+        "crs": "jgd12",
+        "truth": (WetSoftening, {"reduction": 0.75, "low": 0.55, "high": 0.75}),
+        "covariates": ("wetness",),
+    },
+    "classes_hills_2": {
+        "kind": "hills",
+        "seed": 403,
+        "crs": "utm54",
+        "truth": (ClassFriction, {"factors": {1: 3.0, 2: 0.5, 3: 0.3, 4: 1.0}}),
+        "covariates": ("landcover",),
+    },
+    "classes_valley_2": {
+        "kind": "valley",
+        "seed": 404,
+        "crs": "jgd9",
+        "truth": (ClassFriction, {"factors": {1: 3.0, 2: 1.0, 3: 0.25, 4: 1.0}}),
+        "covariates": ("landcover",),
+    },
+    "roots_valley_2": {
+        "kind": "valley",
+        "seed": 405,
+        "crs": "jgd12",
+        "truth": (
+            WetRoots,
+            {
+                "reduction": 0.85,
+                "low": 0.4,
+                "high": 0.7,
+                "shares": {1: 0.0, 2: 0.5, 3: 1.0, 4: 1.0},
+            },
+        ),
+        "covariates": ("wetness", "landcover"),
+    },
+    "roots_hills_2": {
+        "kind": "hills",
+        "river": True,
+        "seed": 406,
+        "crs": "utm54",
+        "truth": (
+            WetRoots,
+            {
+                "reduction": 0.8,
+                "low": 0.45,
+                "high": 0.7,
+                "shares": {1: 0.05, 2: 1.0, 3: 1.0, 4: 1.0},
+            },
+        ),
+        "covariates": ("wetness", "landcover"),
+    },
+    "scour_hills_2": {
+        "kind": "hills",
+        "seed": 407,
+        "crs": "jgd9",
+        "truth": (FastScour, {"rate": 0.1, "speed": 1.0}),
+        "covariates": ("soil_depth",),
+    },
+    "scour_valley_2": {
+        "kind": "valley",
+        "seed": 408,
+        "crs": "utm54",
+        "truth": (FastScour, {"rate": 0.2, "speed": 1.5}),
         "covariates": ("soil_depth",),
     },
     "control_hills": {
