@@ -296,6 +296,11 @@ def _class_shares(values, mask):
     return {int(a): float(b) / codes.size for a, b in zip(u, c, strict=True)}
 
 
+def _usable(in_zone, min_share=0.02):
+    """The classes (codes >= 0) of at least ``min_share`` of the zone."""
+    return sorted(c for c, share in in_zone.items() if share >= min_share and c >= 0)
+
+
 def wet_cuts(values, zone, quantiles=WET_QUANTILES, min_share=0.05):
     """Thresholds a wet candidate may take: the zone quantiles ``quantiles``
     of a continuous covariate that leave at least ``min_share`` of the zone
@@ -419,7 +424,7 @@ class CovariateEvidence:
         share of path over the class with its runout error (cell shares of FP
         minus FN breaking ties); ``(None, None)`` without such a class."""
         in_zone, err, rho = self._shares()
-        usable = self.usable_classes()
+        usable = _usable(in_zone)
         if not usable:
             return None, None
         fp, fn = err["FP"], err["FN"]
@@ -433,8 +438,7 @@ class CovariateEvidence:
 
     def usable_classes(self):
         """The classes with at least 2 % of the zone, ascending."""
-        in_zone = _class_shares(self.values, self._emap.zone)
-        return sorted(c for c, share in in_zone.items() if share >= 0.02 and c >= 0)
+        return _usable(_class_shares(self.values, self._emap.zone))
 
     def wettest_class(self):
         """The class of the smallest rho (cell shares of TP minus FN breaking

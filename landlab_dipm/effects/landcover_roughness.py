@@ -29,7 +29,14 @@ import numpy as np
 
 from .base import Effect
 
-__all__ = ["LandcoverRoughness", "covariate_field", "class_codes", "at_particles"]
+__all__ = [
+    "LandcoverRoughness",
+    "at_particles",
+    "by_class",
+    "class_codes",
+    "class_table",
+    "covariate_field",
+]
 
 
 def covariate_field(name):
@@ -66,6 +73,53 @@ def class_codes(value, what):
             raise ValueError(f"{what}: class codes must be integers, got {item!r}")
         codes.append(int(code))
     return tuple(sorted(set(codes)))
+
+
+def class_table(table, *, effect, key, what, need="> 0", ok=lambda v: v > 0):
+    """A ``{class: value}`` parameter of effect ``effect`` checked and sorted
+    by class, or None; each value must pass ``ok`` (``need`` says how).
+
+    Examples
+    --------
+    >>> class_table({"3": 0.5, 1: 2}, effect="e", key="factor_by_class",
+    ...             what="factor")
+    {1: 2.0, 3: 0.5}
+    >>> class_table({1: 0}, effect="e", key="factor_by_class", what="factor")
+    Traceback (most recent call last):
+    ...
+    ValueError: effect 'e': factor_by_class[1] must be > 0, got 0
+    """
+    if table is None:
+        return None
+    if not hasattr(table, "items"):
+        raise ValueError(
+            f"effect {effect!r}: {key} must map class -> {what}, got {table!r}"
+        )
+    clean = {}
+    for code, value in table.items():
+        (c,) = class_codes(code, key)
+        v = float(value)
+        if not (math.isfinite(v) and ok(v)):
+            raise ValueError(
+                f"effect {effect!r}: {key}[{c}] must be {need}, got {value!r}"
+            )
+        clean[c] = v
+    return dict(sorted(clean.items()))
+
+
+def by_class(codes, table, fill):
+    """Per-node values from a ``{class: value}`` table over class ``codes``
+    (:func:`node_classes`); nodes of other classes get ``fill``.
+
+    Examples
+    --------
+    >>> by_class(np.array([1, 2, -1, 3]), {1: 2.0, 3: 0.5}, 1.0).tolist()
+    [2.0, 1.0, 1.0, 0.5]
+    """
+    out = np.full(np.shape(codes), fill, dtype=float)
+    for code, value in (table or {}).items():
+        out[codes == code] = value
+    return out
 
 
 def node_classes(values):
@@ -214,42 +268,21 @@ class LandcoverRoughness(Effect):
         p["classes"] = class_codes(p["classes"], "classes")
         p["factor"] = float(p["factor"])
         for key, what in (("factor_by_class", "factor"), ("n_by_class", "n")):
-            p[key] = self._class_table(p[key], key, what)
+            p[key] = class_table(p[key], effect=self.name, key=key, what=what)
         self._factor_at_node = None
         self._n_at_node = None
-
-    def _class_table(self, table, key, what):
-        """``{class: positive float}`` sorted by class, or None."""
-        if table is None:
-            return None
-        if not hasattr(table, "items"):
-            raise ValueError(
-                f"effect {self.name!r}: {key} must map class -> {what}, got {table!r}"
-            )
-        clean = {}
-        for code, value in table.items():
-            (c,) = class_codes(code, key)
-            v = float(value)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(
-                    f"effect {self.name!r}: {key}[{c}] must be > 0, got {value!r}"
-                )
-            clean[c] = v
-        return dict(sorted(clean.items()))
 
     def setup(self, grid, particles):
         """Keep each column's baseline ``n`` and tabulate the classes at node."""
         particles.add_array("n_base")[:] = particles.manning_n
         codes = node_classes(grid.at_node[self.requires[0]])
-        factor = np.ones(codes.shape)
-        factor[np.isin(codes, self.params["classes"])] = self.params["factor"]
-        for code, f in (self.params["factor_by_class"] or {}).items():
-            factor[codes == code] = f
-        n_abs = np.full(codes.shape, np.nan)
-        for code, n in (self.params["n_by_class"] or {}).items():
-            n_abs[codes == code] = n
+        factor = by_class(codes, self.params["factor_by_class"], 1.0)
+        others = np.isin(codes, self.params["classes"])
+        if self.params["factor_by_class"]:
+            others &= ~np.isin(codes, list(self.params["factor_by_class"]))
+        factor[others] = self.params["factor"]
         self._factor_at_node = factor
-        self._n_at_node = n_abs
+        self._n_at_node = by_class(codes, self.params["n_by_class"], np.nan)
 
     def update(self, grid, particles, dt):
         """Set ``particles.manning_n`` from the class under each column."""

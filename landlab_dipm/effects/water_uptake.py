@@ -54,7 +54,9 @@ import numpy as np
 from .base import Effect
 from .landcover_roughness import (
     at_particles,
+    by_class,
     class_codes,
+    class_table,
     covariate_field,
     node_classes,
 )
@@ -246,7 +248,14 @@ class WaterUptake(Effect):
                 f"effect {self.name!r}: a ramp needs a threshold (a continuous "
                 "covariate)"
             )
-        p["share_by_class"] = self._shares(p["share_by_class"])
+        p["share_by_class"] = class_table(
+            p["share_by_class"],
+            effect=self.name,
+            key="share_by_class",
+            what="share",
+            need="in [0, 1]",
+            ok=lambda v: 0.0 <= v <= 1.0,
+        )
         if p["share_by_class"] and p["hold_covariate"] is None:
             raise ValueError(
                 f"effect {self.name!r}: share_by_class needs hold_covariate "
@@ -257,26 +266,6 @@ class WaterUptake(Effect):
         self._wet_at_node = None
         self._g_at_node = None
         self._share_at_node = None
-
-    def _shares(self, table):
-        if table is None:
-            return None
-        if not hasattr(table, "items"):
-            raise ValueError(
-                f"effect {self.name!r}: share_by_class must map class -> share, "
-                f"got {table!r}"
-            )
-        clean = {}
-        for code, value in table.items():
-            (c,) = class_codes(code, "share_by_class")
-            v = float(value)
-            if not 0.0 <= v <= 1.0:
-                raise ValueError(
-                    f"effect {self.name!r}: share_by_class[{c}] must be in "
-                    f"[0, 1], got {value!r}"
-                )
-            clean[c] = v
-        return dict(sorted(clean.items()))
 
     def wet_at_node(self, grid):
         """Boolean wet mask at node from the covariate."""
@@ -305,10 +294,7 @@ class WaterUptake(Effect):
         self._share_at_node = None
         if self.params["hold_covariate"] is not None:
             codes = node_classes(grid.at_node[self.requires[1]])
-            share = np.ones(codes.shape)
-            for code, v in (self.params["share_by_class"] or {}).items():
-                share[codes == code] = v
-            self._share_at_node = share
+            self._share_at_node = by_class(codes, self.params["share_by_class"], 1.0)
 
     def update(self, grid, particles, dt):
         """Advance ``water`` by ``dt`` and set ``particles.tan_icr``."""
