@@ -384,6 +384,21 @@ def verdict(candidates, signals, *, calibration_cut=False):
     >>> v = verdict([], strong, calibration_cut=True)
     >>> v["covariate"], v["unexplained_signals"], v["text"][:12]
     (None, ['wetness'], 'inconclusive')
+
+    Other significant candidates are the verdict's rivals, named in its
+    text: where two layers go together, the failures may not tell them apart.
+
+    >>> two = [{"significant": True, "effect": "water_uptake", "cv_gain": 6.7,
+    ...         "covariates": ["soil_depth"], "spec": "water_uptake:a",
+    ...         "label": "water_uptake x soil_depth >= 2.2"},
+    ...        {"significant": True, "effect": "water_uptake", "cv_gain": 5.4,
+    ...         "covariates": ["wetness"], "spec": "water_uptake:b",
+    ...         "label": "water_uptake x wetness >= 0.74"}]
+    >>> v = verdict(two, [])
+    >>> v["covariate"], [r["spec"] for r in v["rivals"]]
+    ('soil_depth', ['water_uptake:b'])
+    >>> v["text"][v["text"].index("; also"):]
+    '; also significant: water_uptake on wetness (+5.4)'
     """
     sig = [c for c in candidates if c["significant"]]
     strong = [s for s in signals if s["strong"]]
@@ -391,6 +406,12 @@ def verdict(candidates, signals, *, calibration_cut=False):
         top = sig[0]
         explained = set(top["covariates"])
         left = [s for s in strong if s["covariate"] not in explained]
+        keys = ("label", "effect", "covariates", "spec", "cv_gain")
+        rivals = [{k: c[k] for k in keys if k in c} for c in sig[1:]]
+        also = "; ".join(
+            f"{c['effect']} on {' and '.join(c['covariates'])} (+{c['cv_gain']:.1f})"
+            for c in sig[1:]
+        )
         return {
             "missing_effect": top["effect"],
             "covariate": top["covariates"][0],
@@ -401,8 +422,10 @@ def verdict(candidates, signals, *, calibration_cut=False):
                 "failures it "
                 f"was not fitted to: +{top['cv_gain']:.1f} accuracy points "
                 "cross-validated over failures"
+                + (f"; also significant: {also}" if also else "")
             ),
             "unexplained_signals": [s["covariate"] for s in left],
+            "rivals": rivals,
         }
     # no candidate: a strong signal is a cue to write a new effect
     helped = {c["covariates"][0] for c in candidates if (c["cv_gain"] or 0) > 0}

@@ -248,6 +248,20 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
             "```",
             "",
         ]
+    if v.get("rivals"):
+        lines += [
+            "Other candidates pass the same bar. Where their layers go together "
+            "the failures cannot tell them apart; compare each, and prefer the "
+            "mechanism the ground supports:",
+            "",
+            "```bash",
+            *(
+                f"python pipelines/compare_area.py {area.name} --effect '{r['spec']}'"
+                for r in v["rivals"]
+            ),
+            "```",
+            "",
+        ]
     if v.get("unexplained_signals"):
         lines += [
             "Strong signals no significant candidate explains: "
