@@ -20,7 +20,7 @@ from .candidates import (
     make_folds,
     propose_candidates,
 )
-from .local_search import PhaseLog, compass, mark_runaway, time_cap
+from .local_search import PhaseLog, compass, mark_runaway, spread, time_cap
 from .runs import add_partition
 from .terrain import DERIVED_UNITS
 
@@ -157,7 +157,11 @@ def candidates_step(
        in the screen and of the best ``min_refine`` screened (at most
        ``refine``), best screened first, ``refine_budget`` runs each (times
        the axes of a candidate that searches several settings together,
-       :attr:`~.candidates.Candidate.axes`);
+       :attr:`~.candidates.Candidate.axes`): ``refine_budget // 2`` of them
+       spread over its strengths, ``i_cr`` and settings
+       (:func:`~.local_search.spread`), the rest climbing from the best
+       point found
+       (:func:`~.local_search.compass`);
     3. under a time budget, with time left: the local search of every other
        candidate, in the same order, so that none is dismissed on its screen
        alone;
@@ -203,9 +207,16 @@ def candidates_step(
         if left < 2:
             return False
         pts = screened[c.label]
+        budget = min(refine_budget * max(1, c.axes), left)
+        if not kw.get("free_n"):
+            # half a search spread over the candidate's space, then the
+            # climb from the best point found
+            k = min(refine_budget, budget) // 2
+            new = spread(runner, c, base.point["index"], k, pts, cap)
+            pts.update(new)
+            budget -= len(new)
         top = max(pts, key=lambda p: counted_accuracy(pts[p]))
-        budget = refine_budget * max(1, c.axes)
-        pts.update(compass(runner, c, top, min(budget, left), pts, cap, **kw))
+        pts.update(compass(runner, c, top, budget, pts, cap, **kw))
         return True
 
     with phases.phase("local search of the promising candidates") as served:

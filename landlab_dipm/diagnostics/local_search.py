@@ -11,6 +11,9 @@ import math
 import time
 from contextlib import contextmanager
 
+import numpy as np
+from scipy.stats import qmc
+
 from ..study_search import grid_neighbours, hill_climb
 from .calibration import counted_accuracy, grid_job
 from .candidates import ICR_VALUES, N_VALUES
@@ -20,8 +23,11 @@ __all__ = [
     "PhaseLog",
     "MIN_CAP_S",
     "RUNAWAY_FACTOR",
+    "SPREAD_ICR_STEPS",
     "compass",
     "mark_runaway",
+    "spread",
+    "spread_points",
     "time_cap",
 ]
 
@@ -94,6 +100,92 @@ def compass(runner, cand, start, budget, known=None, max_time=None, *, free_n=Fa
         stop=lambda: spent >= budget,
     )
     return seen
+
+
+#: Steps of i_cr, against the effect from the calibrated baseline's, that
+#: the spread start of a candidate covers (:func:`spread_points`): a
+#: calibrated baseline may have bent i_cr by several degrees towards what a
+#: strong missing effect does.
+SPREAD_ICR_STEPS = 6
+
+
+def spread_points(cand, base, count, *, seed=0):
+    """``count`` grid points spread over a candidate's space, for the start
+    of its local search (:func:`spread`).
+
+    A scrambled Sobol sequence (:class:`scipy.stats.qmc.Sobol`, seeded by
+    ``seed``) over the strength levels, ``i_cr`` from the calibrated
+    baseline's index up to :data:`SPREAD_ICR_STEPS` steps against the effect
+    (up for one that lengthens the runout), and each axis of the candidate's
+    settings (its wet thresholds, or every axis of a
+    :class:`~.candidates.VariantGrid`); ``n`` stays at the baseline's.
+    ``base`` is the baseline's ``(n, i_cr)`` index. Returns ``(strength, n,
+    i_cr, variant)`` index tuples, distinct, in the sequence's order.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> cand = SimpleNamespace(levels=(0.2, 0.5, 0.8), lengthens=1,
+    ...                        variants=({}, {}, {}, {}))
+    >>> pts = spread_points(cand, (5, 1), 8)
+    >>> len(pts), {p[1] for p in pts}
+    (8, {5})
+    >>> all(1 <= p[2] <= 7 and 0 <= p[0] < 3 and 0 <= p[3] < 4 for p in pts)
+    True
+    """
+    from .candidates import VariantGrid
+
+    i0, j0 = base
+    variants = cand.variants
+    if isinstance(variants, VariantGrid):
+        shape = variants.shape
+    else:
+        shape = (len(variants),) if len(variants) > 1 else ()
+    icr = [
+        j
+        for j in (j0 + cand.lengthens * k for k in range(SPREAD_ICR_STEPS + 1))
+        if 0 <= j < len(ICR_VALUES)
+    ]
+    sizes = (len(cand.levels), len(icr), *shape)
+    m = max(1, math.ceil(math.log2(max(1, count) * 2)))
+    u = qmc.Sobol(len(sizes), scramble=True, seed=seed).random_base2(m)
+    cells = np.minimum((u * np.array(sizes)).astype(int), np.array(sizes) - 1)
+    out = []
+    for row in cells:
+        s, k, *axes = (int(v) for v in row)
+        if isinstance(variants, VariantGrid):
+            t = variants.index(axes)
+        else:
+            t = axes[0] if axes else 0
+        point = (s, i0, icr[k], t)
+        if point not in out:
+            out.append(point)
+        if len(out) == count:
+            break
+    return out
+
+
+def spread(runner, cand, base, count, known=None, max_time=None, *, seed=0):
+    """Run the spread start of a candidate (:func:`spread_points`); returns
+    ``{index: result}`` of the points it ran, ``known`` ones not run again.
+
+    The local search (:func:`compass`) then climbs from the best point found
+    so far: a candidate whose fit lies far from the calibrated baseline (a
+    strong effect with ``i_cr`` raised by several degrees, a threshold far
+    from the one read from the errors) is not judged by the neighbourhood
+    of its screen alone.
+    """
+    seen = dict(known or {})
+    todo = [p for p in spread_points(cand, base, count, seed=seed) if p not in seen]
+
+    def job(idx):
+        s, i, j, t = idx
+        return grid_job(i, j, (cand.spec(s, t),), max_time)
+
+    results = runner.run([job(p) for p in todo]) if todo else []
+    return {
+        p: mark_runaway(res, max_time) for p, res in zip(todo, results, strict=True)
+    }
 
 
 #: A candidate run stops at this multiple of the calibrated baseline's
