@@ -16,19 +16,9 @@ from landlab_dipm.diagnostics.local_search import (
     spread,
     spread_points,
 )
-from tests.diagnostics.test_compass import CUTS, N_INDEX, TableRunner
+from tests.diagnostics.test_compass import CUTS, N_INDEX, TableRunner, _candidate
 
 BASE = (N_INDEX, 1)  # the calibrated baseline's (n, i_cr) index: 3 degrees
-
-
-def _candidate():
-    return Candidate(
-        "water_uptake",
-        "wetness",
-        {"covariate": "wetness", "rate": 0.2},
-        variants=tuple({"threshold": t} for t in CUTS),
-        variant=4,
-    )
 
 
 def test_points_cover_strength_icr_and_the_setting():
