@@ -229,22 +229,34 @@ def _param_text(value):
     return str(value)
 
 
-def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
-    area = diag.area
-    b = data["baseline"]
-    v = data["verdict"]
-    lines = [
-        f"# Diagnosis of `{area.name}`",
-        "",
-        f"**Verdict.** {v['text']}.",
-        "",
-    ]
+def _verdict_lines(name, v):
+    """The verdict of a diagnosis of area ``name`` and the commands it leads to.
+
+    A named effect gets its ``compare_area.py`` command, and so does each
+    rival (another candidate that passed the same bar).
+
+    Examples
+    --------
+    >>> v = {"text": "missing: water_uptake on soil_depth", "spec": "wu:a",
+    ...      "missing_effect": "water_uptake", "unexplained_signals": [],
+    ...      "rivals": [{"spec": "wu:b"}]}
+    >>> for line in _verdict_lines("valley", v):
+    ...     if line.startswith("python"):
+    ...         print(line)
+    python pipelines/compare_area.py valley --effect 'wu:a'
+    python pipelines/compare_area.py valley --effect 'wu:b'
+    >>> v = {"text": "nothing found", "missing_effect": None,
+    ...      "unexplained_signals": ["wetness", "wetness"]}
+    >>> _verdict_lines("valley", v)[2]
+    'Strong signals no significant candidate explains: `wetness`.'
+    """
+    lines = [f"**Verdict.** {v['text']}.", ""]
     if v["missing_effect"]:
         lines += [
             "Add it and see the error fall:",
             "",
             "```bash",
-            f"python pipelines/compare_area.py {area.name} --effect '{v['spec']}'",
+            f"python pipelines/compare_area.py {name} --effect '{v['spec']}'",
             "```",
             "",
         ]
@@ -256,7 +268,7 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
             "",
             "```bash",
             *(
-                f"python pipelines/compare_area.py {area.name} --effect '{r['spec']}'"
+                f"python pipelines/compare_area.py {name} --effect '{r['spec']}'"
                 for r in v["rivals"]
             ),
             "```",
@@ -269,6 +281,14 @@ def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
             + ".",
             "",
         ]
+    return lines
+
+
+def _diagnosis_markdown(diag, data, tables, covariates, budget_note):
+    area = diag.area
+    b = data["baseline"]
+    v = data["verdict"]
+    lines = [f"# Diagnosis of `{area.name}`", "", *_verdict_lines(area.name, v)]
     lines += _note_lines(data["notes"])
     lines += [
         "## 1. Where it fails",
