@@ -162,11 +162,25 @@ def test_time_left_goes_to_every_candidate_then_to_n(cands):
 def test_a_budget_too_small_for_the_others_says_who_was_judged_on_its_screen(
     cands,
 ):
-    runner, step = _step(cands, 25, refine_budget=10)
-    # the screen is whole (15 runs: each round fits with keep = 10), candidate
-    # 0's search polls its 8 neighbours (23), candidate 1's gets the last 2
-    assert runner.ran == 25
+    runner, step = _step(cands, 30, refine_budget=10)
+    # the screen is whole (15 runs: each round fits with keep = 10); candidate
+    # 0's search takes its 10 runs (refine_budget // 2 = 5 spread points, then
+    # its climb from the peak, which none of them beats, polls 5 of the 6
+    # neighbours the spread did not visit); candidate 1's gets the last 5
+    # (5 // 2 = 2 spread points, 3 climbing); candidate 2 is left
+    assert runner.ran == 30
     assert sorted(step.refined) == sorted(c.label for c in cands[:2])
-    left = [c.label for c in cands if c.label not in step.refined]
-    assert left
-    assert any("judged on their screen alone" in n for n in step.notes)
+    assert step.phases[-1]["runs"] == 15
+    assert any(
+        "judged on their screen alone" in n and n.endswith(cands[2].label)
+        for n in step.notes
+    )
+
+
+def test_a_budget_spent_on_the_first_search_says_how_many_were_refined(cands):
+    # 15 screen runs, then candidate 0's search takes the last 10: candidate
+    # 1, promising too, is not searched
+    runner, step = _step(cands, 25, refine_budget=10)
+    assert runner.ran == 25
+    assert step.refined == [cands[0].label]
+    assert "time budget spent: 1 of 2 promising candidates refined" in step.notes
