@@ -291,8 +291,9 @@ class DepthIntegratedParticleMethod(Component):
 
     #: Skip the columns at rest whose listed neighbours are all at rest, in
     #: the interaction and the motion, until a moving column reaches them
-    #: (:func:`~landlab_dipm.kernels.neighbours.resting_columns`). Off when
-    #: an effect may set a resting column moving (``Effect.keeps_rest``).
+    #: (:func:`~landlab_dipm.kernels.neighbours.resting_columns`), and until
+    #: an effect changes what holds them (``Effect.changes_at_rest``; off
+    #: with an effect that does not say).
     SKIP_RESTING = True
 
     #: Active columns per thread when ``threads`` is not given.
@@ -418,9 +419,12 @@ class DepthIntegratedParticleMethod(Component):
         )
         self._n_rebuilds = 0
         self._skipped = 0
-        self._skip_resting = self.SKIP_RESTING and all(
-            e.keeps_rest for e in self._effects
-        )
+        changes = [e.changes_at_rest for e in self._effects]
+        self._skip_resting = self.SKIP_RESTING and None not in changes
+        #: per-particle arrays an effect may change on a resting column: a
+        #: column where one changed in an update is not skipped next step
+        self._watched = tuple(sorted({name for c in changes if c for name in c}))
+        self._watch_copy = {}
         self._alloc_buffers()
         n_nodes = grid.number_of_nodes
         self._last_source = np.full(n_nodes, -1, dtype=np.int64)
@@ -922,8 +926,13 @@ class DepthIntegratedParticleMethod(Component):
                 self._pairs = None  # the list must not hold columns that left
         if self._effects:
             before = p.total_volume()
+            watch = self._skip_resting and self._watched
+            if watch:
+                self._copy_watched()
             for e in self._effects:
                 e.update(self._grid, p, dt)
+            if watch:
+                self._stir_changed()
             self._gained += float(p.total_volume() - before)
         self._time += dt
         self._dt_prev = dt
@@ -935,6 +944,24 @@ class DepthIntegratedParticleMethod(Component):
         self._at_rest = bool(vmax < self._rest_speed)
         self._record_grid()
         return dt
+
+    def _copy_watched(self):
+        """Keep the arrays an effect may change on a resting column."""
+        p = self._p
+        for name in self._watched:
+            values = getattr(p, name)
+            copy = self._watch_copy.get(name)
+            if copy is None or copy.shape != values.shape:
+                copy = self._watch_copy[name] = np.empty_like(values)
+            copy[:] = values
+
+    def _stir_changed(self):
+        """Columns where an effect changed a watched array count as moved:
+        not skipped in the next step, nor are their listed neighbours."""
+        p = self._p
+        for name in self._watched:
+            same = np.equal(getattr(p, name), self._watch_copy[name])
+            np.logical_and(self._rested, same, out=self._rested)
 
     def _compact(self):
         """Drop the particles that left once they are a quarter of the state."""

@@ -182,7 +182,8 @@ class FastScour(Effect):
     """
 
     name = "fast_scour"
-    keeps_rest = True
+    #: Only columns faster than ``speed`` scour.
+    changes_at_rest = ()
 
     @classmethod
     def default_params(cls):

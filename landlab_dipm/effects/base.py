@@ -54,17 +54,21 @@ class Effect:
         Node fields the effect reads; checked when the component is built.
     params : dict
         Current parameter values.
-    keeps_rest : bool
-        The effect never sets a column at rest moving (default False).
+    changes_at_rest : tuple of str or None
+        The per-particle arrays the effect may change on a column at rest
+        (``()``: none; None, the default: unknown).
     """
 
     name = "effect"
     requires = ()
     param_bounds = {}
-    #: True when the effect never sets a column at rest moving by itself
-    #: (it changes nothing a column at rest depends on): the component may
-    #: then skip resting columns (``SKIP_RESTING``).
-    keeps_rest = False
+    #: The per-particle arrays (``ParticleState`` names) the effect may
+    #: change on a column at rest: ``()`` when it changes nothing a column
+    #: at rest depends on, ``("tan_icr",)`` when it may soften one. The
+    #: component skips resting columns (``SKIP_RESTING``) and compares these
+    #: arrays before and after each update, waking the columns where they
+    #: changed; None (an effect that does not say) turns the skipping off.
+    changes_at_rest = None
 
     #: The parameter a diagnosis fits; None: the effect is never proposed.
     strength = None

@@ -82,7 +82,7 @@ class BedEntrainment(Effect):
 
     name = "bed_entrainment"
     #: Only columns faster than min_speed entrain.
-    keeps_rest = True
+    changes_at_rest = ()
     param_bounds = {"E": (0.0, 0.1), "min_speed": (0.0, 100.0)}
     strength = "E"
     levels = (0.003, 0.006, 0.012, 0.025, 0.05)

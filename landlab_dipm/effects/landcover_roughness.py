@@ -187,7 +187,7 @@ class LandcoverRoughness(Effect):
 
     name = "landcover_roughness"
     #: n matters only to a moving column (friction stops one at rest first).
-    keeps_rest = True
+    changes_at_rest = ()
     param_bounds = {"factor": (0.05, 20.0)}
     strength = "factor"
     #: Levels of the *rougher* candidate (shortens the runout).

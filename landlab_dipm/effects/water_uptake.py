@@ -114,6 +114,9 @@ class WaterUptake(Effect):
     """
 
     name = "water_uptake"
+    #: Water soaks into a column at rest too and softens it; its ``tan_icr``
+    #: stops changing, to the bit, once its water has reached the ground's.
+    changes_at_rest = ("tan_icr",)
     param_bounds = {
         "rate": (0.0, 10.0),
         "reduction": (0.0, 1.0),

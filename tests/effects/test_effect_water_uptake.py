@@ -190,3 +190,71 @@ def test_a_ramp_wets_the_ground_gradually():
         WaterUptake(covariate="wetness", threshold=0.5, ramp=-1.0)
     with pytest.raises(ValueError, match="a ramp needs a threshold"):
         WaterUptake(ramp=0.2)
+
+
+def _soaking_on_a_slope(make_plane, skip, steps):
+    # Three lonely columns (no pair forces: 25 m apart, far beyond d_lim) at
+    # rest on a 10 degree plane, i_cr 15 or 30 degrees: A on wet ground,
+    # softened below the slope; B on wet ground, held even when saturated
+    # (tan 30 (1 - 0.5) = 0.289 > tan 10); C on dry ground.
+    grid = make_plane(shape=(12, 30), dx=10.0, slope_deg=10.0)
+    grid.add_field("covariate__wetness", np.where(grid.y_of_node < 60.0, 1.0, 0.0))
+
+    class Model(DepthIntegratedParticleMethod):
+        SKIP_RESTING = skip
+
+    dipm = Model(
+        grid,
+        particles={
+            "x": np.array([100.0, 100.0, 100.0]),
+            "y": np.array([20.0, 45.0, 90.0]),
+            "volume": np.full(3, 5.0),
+        },
+        critical_angle_deg=15.0,
+        spacing=2.0,
+        effects=[WaterUptake(covariate="wetness", threshold=0.5, rate=0.5,
+                             reduction=0.5)],
+        dt_max=0.1,
+    )  # fmt: skip
+    p = dipm.particles
+    p.tan_icr[p.pid == 1] = p.tan_icr_base[p.pid == 1] = math.tan(math.radians(30.0))
+    started = None
+    starts = []  # the time at the start of each step
+    for _ in range(steps):
+        starts.append(dipm.time)
+        dipm._substep(0.1)
+        a = p.pid == 0
+        if started is None and (p.vx[a] != 0.0).any():
+            started = dipm.time
+    return dipm, started, np.array(starts)
+
+
+def test_resting_columns_softened_by_water_start_as_without_skipping(make_plane):
+    # Hand-computed release of A: tan_icr(t) = tan 15 (1 - 0.5 (1 - e^{-0.5 t}))
+    # reaches tan 10 at t* = -ln(1 - 2 (1 - tan 10 / tan 15)) / 0.5 = 2.30 s.
+    # The skipping of resting columns must not delay it, nor change a bit of
+    # the run; B's water reaches 1 to the bit within 37 / r = 74 s (1 - w <
+    # 2^-53) and C never changes, so from then on both are skipped.
+    steps = 1000
+    t_star = (
+        -math.log(
+            1.0
+            - 2.0 * (1.0 - math.tan(math.radians(10.0)) / math.tan(math.radians(15.0)))
+        )
+        / 0.5
+    )
+    assert t_star == pytest.approx(2.30, abs=0.01)
+    off, started_off, _ = _soaking_on_a_slope(make_plane, False, steps)
+    on, started_on, starts = _soaking_on_a_slope(make_plane, True, steps)
+    assert started_on == started_off
+    assert t_star <= started_on <= t_star + 0.2  # within two steps (<= 0.1 s)
+    for name in ("x", "y", "vx", "vy", "water", "tan_icr", "pid"):
+        np.testing.assert_array_equal(
+            getattr(on.particles, name), getattr(off.particles, name), err_msg=name
+        )
+    assert off.skipped_column_steps == 0
+    # C from its third step on, B from two steps after 74 s on; A moves
+    late = int(np.count_nonzero(starts > 74.0))
+    assert late > 100
+    assert on.skipped_column_steps >= (steps - 3) + (late - 2)
+    assert on.skipped_column_steps < 2 * steps
