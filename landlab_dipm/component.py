@@ -23,7 +23,10 @@ from .kernels.cell_list import (
 )
 from .kernels.gravity import node_gradient
 from .kernels.grid_fields import (
+    clear_held,
     count_status,
+    held_layer,
+    hold_footprints,
     mark_footprints,
     scatter_footprints,
     update_maxima,
@@ -296,6 +299,12 @@ class DepthIntegratedParticleMethod(Component):
     #: with an effect that does not say).
     SKIP_RESTING = True
 
+    #: Per-column arrays the grid passes read of a column: an effect that may
+    #: change one of them on a resting column keeps the held layer off.
+    HOLD_AFTER = 50
+
+    _FOOTPRINT_STATE = ("x", "y", "volume", "h", "vx", "vy", "node", "source")
+
     #: Active columns per thread when ``threads`` is not given.
     PARTICLES_PER_THREAD = 20_000
 
@@ -419,14 +428,22 @@ class DepthIntegratedParticleMethod(Component):
         )
         self._n_rebuilds = 0
         self._skipped = 0
+        self._n_released = 0  # held columns woken (taken out of the layer)
         changes = [e.changes_at_rest for e in self._effects]
         self._skip_resting = self.SKIP_RESTING and None not in changes
         #: per-particle arrays an effect may change on a resting column: a
         #: column where one changed in an update is not skipped next step
         self._watched = tuple(sorted({name for c in changes if c for name in c}))
         self._watch_copy = {}
-        self._alloc_buffers()
+        #: the grid passes reuse the squares of the skipped columns (a held
+        #: layer) unless an effect may move, fill or drain a resting column
+        self._hold = self._skip_resting and not (
+            set(self._watched) & set(self._FOOTPRINT_STATE)
+        )
         n_nodes = grid.number_of_nodes
+        self._layer = held_layer(n_nodes if self._hold else 0)
+        self._n_held = 0
+        self._alloc_buffers()
         self._last_source = np.full(n_nodes, -1, dtype=np.int64)
         self._cover = np.zeros(n_nodes)
         self._covered_depth = np.zeros(n_nodes)
@@ -531,6 +548,11 @@ class DepthIntegratedParticleMethod(Component):
         self._moving = np.zeros(n, dtype=np.bool_)
         self._rested = np.zeros(n, dtype=np.bool_)  # at rest after the last step
         self._n_frozen = 0
+        # columns whose squares the held layer sums (indices change here)
+        self._held = np.zeros(n, dtype=np.bool_)
+        self._streak = np.zeros(n, dtype=np.int32)  # steps skipped in a row
+        self._streak_spare = np.zeros(n, dtype=np.int32)
+        self._n_held = clear_held(self._layer, self._n_held)
         self._can_freeze = False  # until an advance has set the velocities
         self._x_ref = np.zeros(n)
         self._y_ref = np.zeros(n)
@@ -587,6 +609,10 @@ class DepthIntegratedParticleMethod(Component):
         self._ay, self._f_spare = self._f_spare, self._ay
         gather(self._rested, self._order, out=self._moving)
         self._rested, self._moving = self._moving, self._rested
+        gather(self._held, self._order, out=self._moving)
+        self._held, self._moving = self._moving, self._held
+        gather(self._streak, self._order, out=self._streak_spare)
+        self._streak, self._streak_spare = self._streak_spare, self._streak
         return self._cell_sorted, self._cell_start, None, ncx, ncy, kx, ky
 
     def _list_radius(self):
@@ -643,6 +669,8 @@ class DepthIntegratedParticleMethod(Component):
         elif self._n_frozen:
             self._frozen[:] = False
             self._n_frozen = 0
+        if self._n_held:
+            self._release_woken()
         pair_interaction(
             p.x,
             p.y,
@@ -672,6 +700,7 @@ class DepthIntegratedParticleMethod(Component):
         of nodes written.
         """
         p = self._p
+        hold = cover and self._hold
         return scatter_footprints(
             p.x, p.y, p.volume, p.h, p.active, grid_geometry=self._geom,
             depth=depth, deposit=deposit, vx=p.vx, vy=p.vy,
@@ -681,7 +710,49 @@ class DepthIntegratedParticleMethod(Component):
             min_cover=AFFECTED_COVER,
             written=self._written if cover else None,
             n_written=self._n_written if cover else None,
+            held=self._held if hold else None,
+            layer=self._layer if hold else None,
+            n_held=self._n_held,
         )  # fmt: skip
+
+    def _release_woken(self):
+        """Take the held columns that are not skipped this step out of the
+        held layer, before they move (their squares are still the held ones:
+        a held column has been skipped every step since it was held)."""
+        woken = np.greater(self._held, self._frozen, out=self._moving)
+        if woken.any():
+            p = self._p
+            self._n_held = hold_footprints(
+                p.x, p.y, p.volume, p.h, woken, grid_geometry=self._geom,
+                layer=self._layer, n_held=self._n_held, vx=p.vx, vy=p.vy,
+                rest_speed=self._rest_speed, max_side=self._d_lim, release=True,
+            )  # fmt: skip
+            np.logical_and(self._held, self._frozen, out=self._held)
+            self._n_released += int(np.count_nonzero(woken))
+
+    def _hold_still(self):
+        """Hold the columns skipped for more than ``HOLD_AFTER`` steps in a row.
+
+        A skipped column (``_frozen``) kept its position, volume, height and
+        zero velocity through the step: its square is summed into the held
+        layer once, and the grid passes take it from there until the column
+        is woken (:meth:`_release_woken`).
+        """
+        streak = self._streak
+        streak += 1
+        streak *= self._frozen
+        if not self._n_frozen:
+            return
+        take = np.greater(streak, self.HOLD_AFTER, out=self._moving)
+        np.greater(take, self._held, out=take)
+        if take.any():
+            p = self._p
+            self._n_held = hold_footprints(
+                p.x, p.y, p.volume, p.h, take, grid_geometry=self._geom,
+                layer=self._layer, n_held=self._n_held, vx=p.vx, vy=p.vy,
+                rest_speed=self._rest_speed, max_side=self._d_lim,
+            )  # fmt: skip
+            np.logical_or(self._held, take, out=self._held)
 
     def _fetch_fields(self):
         """The output fields, looked up once per ``run_one_step`` (not per step)."""
@@ -691,14 +762,19 @@ class DepthIntegratedParticleMethod(Component):
         p = self._p
         at = self._fields
         depth = at["landslide__flow_depth"]
+        if self._hold:
+            self._hold_still()
         # Only the nodes the columns cover are cleared and visited by the
         # scatter and the maxima: the depths are zero elsewhere (the fields
         # are the same as with every node visited).
         self._n_written = self._scatter(
             depth, at["landslide__deposit_thickness"], cover=True
         )
+        # the held columns stand still at zero speed on nodes they have
+        # already marked: the speed maxima and the footprints pass them by
+        live = np.greater(p.active, self._held, out=self._moving)
         update_maxima(
-            self._covered_depth, p.vx, p.vy, p.node, p.active,
+            self._covered_depth, p.vx, p.vy, p.node, live,
             affected_depth=self._affected_depth,
             max_depth=at["landslide__max_flow_depth"],
             max_speed=at["landslide__max_speed"],
@@ -710,7 +786,7 @@ class DepthIntegratedParticleMethod(Component):
         self._n_codes = mark_footprints(
             p.node,
             p.source,
-            p.active,
+            live,
             last_source=self._last_source,
             codes=self._codes,
             count=self._n_codes,
@@ -744,9 +820,22 @@ class DepthIntegratedParticleMethod(Component):
     skipped_column_steps = _read_only(
         "_skipped", "Column-steps skipped because the column and its neighbours rested."
     )
+    released_held_columns = _read_only(
+        "_n_released",
+        "Times a column held still (its square summed in the held layer of the "
+        "grid passes) was woken and taken out of it.",
+    )
     at_rest = _read_only(
         "_at_rest", "True once no column moves faster than ``rest_speed``."
     )
+
+    @property
+    def held_columns(self):
+        """Columns held still now: skipped for more than ``HOLD_AFTER`` steps
+        in a row, their squares summed once in the held layer that the grid
+        passes start from."""
+        return int(np.count_nonzero(self._held))
+
     released_volume = _read_only(
         "_initial_volume", "Volume of all columns at the start (m3)."
     )

@@ -19,13 +19,19 @@ loses volume.
 """
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit
 
 __all__ = [
+    "HELD_QUANTUM",
+    "HeldLayer",
+    "clear_held",
     "count_status",
     "covered_depth",
+    "held_layer",
+    "hold_footprints",
     "scatter_footprints",
     "mark_footprints",
     "scatter_volume",
@@ -53,6 +59,22 @@ def _side(volume, h, h_min, max_side, dx):
 
 
 @njit(cache=True, inline="always")
+def _square_cells(x, y, side, x0, y0, dx, nrows, ncols):
+    """Centre ``(fx, fy)`` and half side (cell units) of a column's square,
+    and the range of node cells it may overlap: ``c0..c1``, ``r0..r1``."""
+    half = 0.5 * side
+    fx = (x - x0) / dx
+    fy = (y - y0) / dx
+    # int() truncates where floor would round down, which differs only
+    # below 0, where both are clamped to 0 (and int is the cheaper)
+    c0 = min(max(int(fx - half + 0.5), 0), ncols - 1)
+    c1 = min(max(int(fx + half + 0.5), 0), ncols - 1)
+    r0 = min(max(int(fy - half + 0.5), 0), nrows - 1)
+    r1 = min(max(int(fy + half + 0.5), 0), nrows - 1)
+    return fx, fy, half, c0, c1, r0, r1
+
+
+@njit(cache=True, inline="always")
 def _spread_square(
     x, y, side, v, height, at_rest, x0, y0, dx, nrows, ncols,
     depth, deposit, cover, covered, written, n_written,
@@ -66,15 +88,7 @@ def _spread_square(
     ``covered``. A node given something for the first time since the arrays
     were cleared is appended to ``written``; returns the new count.
     """
-    half = 0.5 * side
-    fx = (x - x0) / dx
-    fy = (y - y0) / dx
-    # int() truncates where floor would round down, which differs only
-    # below 0, where both are clamped to 0 (and int is the cheaper)
-    c0 = min(max(int(fx - half + 0.5), 0), ncols - 1)
-    c1 = min(max(int(fx + half + 0.5), 0), ncols - 1)
-    r0 = min(max(int(fy - half + 0.5), 0), nrows - 1)
-    r1 = min(max(int(fy + half + 0.5), 0), nrows - 1)
+    fx, fy, half, c0, c1, r0, r1 = _square_cells(x, y, side, x0, y0, dx, nrows, ncols)
     with_cover = cover.shape[0] > 0
     for r in range(r0, r1 + 1):
         wy = _overlap(fy - half, fy + half, r, nrows)
@@ -105,12 +119,110 @@ def _spread_square(
 
 
 @njit(cache=True)
-def _scatter_footprints(
-    x, y, volume, h, active, vx, vy, rest_speed2, h_min, max_side, min_cover,
+def _spread_columns(
+    x, y, volume, h, take, skip, vx, vy, rest_speed2, h_min, max_side,
     x0, y0, dx, nrows, ncols, depth, deposit, cover, covered, written, n_written,
 ):  # fmt: skip
+    # Add the squares of the columns in take (and not in skip, when given) to
+    # the raw sums: covered holds the overlap times the height, not yet
+    # divided by the cover.
+    with_deposit = deposit.shape[0] > 0
+    with_skip = skip.shape[0] > 0
+    inv_area = 1.0 / (dx * dx)
+    for i in range(x.shape[0]):
+        if not take[i] or (with_skip and skip[i]):
+            continue
+        side = _side(volume[i], h[i], h_min, max_side, dx)
+        v = volume[i] * inv_area / (side * side)
+        height = volume[i] / (side * side * dx * dx)
+        at_rest = with_deposit and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
+        n_written = _spread_square(
+            x[i], y[i], side, v, height, at_rest, x0, y0, dx, nrows, ncols,
+            depth, deposit, cover, covered, written, n_written,
+        )  # fmt: skip
+    return n_written
+
+
+#: Quantum of the held layer's sums (2**-40: 9.1e-13 m of depth, of
+#: covered fraction, of metres times fraction): fixed-point sums are exact
+#: and do not depend on the order of the columns, so a column is taken out
+#: of them as exactly as it was put in.
+HELD_QUANTUM = 2.0**-40
+
+
+@njit(cache=True, inline="always")
+def _quanta(value):
+    """Fixed-point ``value`` (>= 0) in :data:`HELD_QUANTUM` units, at least
+    one for any positive value (a node a square reaches never sums to 0)."""
+    q = np.int64(value * 1099511627776.0 + 0.5)  # 2**40
+    if q == 0 and value > 0.0:
+        q = np.int64(1)
+    return q
+
+
+@njit(cache=True)
+def _hold_columns(
+    x, y, volume, h, take, sign, vx, vy, rest_speed2, h_min, max_side,
+    x0, y0, dx, nrows, ncols, depth, deposit, cover, covered, count, written,
+    n_written,
+):  # fmt: skip
+    # Add (sign 1) or take out (sign -1) the squares of the columns in take,
+    # cell by cell as _spread_square spreads them, to the fixed-point sums;
+    # count the squares at each node and keep written listing the nodes
+    # with at least one.
+    inv_area = 1.0 / (dx * dx)
+    removed = False
+    for i in range(x.shape[0]):
+        if not take[i]:
+            continue
+        side = _side(volume[i], h[i], h_min, max_side, dx)
+        v = volume[i] * inv_area / (side * side)
+        height = volume[i] / (side * side * dx * dx)
+        at_rest = vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
+        fx, fy, half, c0, c1, r0, r1 = _square_cells(
+            x[i], y[i], side, x0, y0, dx, nrows, ncols
+        )
+        for r in range(r0, r1 + 1):
+            wy = _overlap(fy - half, fy + half, r, nrows)
+            if wy == 0.0:
+                continue
+            for c in range(c0, c1 + 1):
+                wx = _overlap(fx - half, fx + half, c, ncols)
+                a = wy * wx
+                if a == 0.0:
+                    continue
+                k = r * ncols + c
+                qd = sign * _quanta(v * wy * wx)
+                depth[k] += qd
+                if at_rest:
+                    deposit[k] += qd
+                cover[k] += sign * _quanta(a)
+                covered[k] += sign * _quanta(a * height)
+                if sign > 0 and count[k] == 0:
+                    written[n_written] = k
+                    n_written += 1
+                count[k] += sign
+                removed = removed or count[k] == 0
+    if removed:  # close up the list over the nodes no square reaches now
+        m = 0
+        for j in range(n_written):
+            k = written[j]
+            if count[k] > 0:
+                written[m] = k
+                m += 1
+        n_written = m
+    return n_written
+
+
+@njit(cache=True)
+def _scatter_footprints(
+    x, y, volume, h, active, held, vx, vy, rest_speed2, h_min, max_side, min_cover,
+    x0, y0, dx, nrows, ncols, depth, deposit, cover, covered, written, n_written,
+    held_depth, held_deposit, held_cover, held_covered, held_written, n_held,
+):  # fmt: skip
     # The arrays are zero except at the n_written nodes listed in written
-    # (by the previous call): zero those, refill, return the new count.
+    # (by the previous call): zero those, start from the held layer's sums,
+    # add the other columns, return the new count.
     with_deposit = deposit.shape[0] > 0
     with_cover = cover.shape[0] > 0
     for j in range(n_written):
@@ -121,19 +233,20 @@ def _scatter_footprints(
         if with_cover:
             cover[k] = 0.0
             covered[k] = 0.0
-    inv_area = 1.0 / (dx * dx)
     n_written = 0
-    for i in range(x.shape[0]):
-        if not active[i]:
-            continue
-        side = _side(volume[i], h[i], h_min, max_side, dx)
-        v = volume[i] * inv_area / (side * side)
-        height = volume[i] / (side * side * dx * dx)
-        at_rest = with_deposit and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
-        n_written = _spread_square(
-            x[i], y[i], side, v, height, at_rest, x0, y0, dx, nrows, ncols,
-            depth, deposit, cover, covered, written, n_written,
-        )  # fmt: skip
+    for j in range(n_held):
+        k = held_written[j]
+        depth[k] = held_depth[k] * HELD_QUANTUM
+        if with_deposit:
+            deposit[k] = held_deposit[k] * HELD_QUANTUM
+        cover[k] = held_cover[k] * HELD_QUANTUM
+        covered[k] = held_covered[k] * HELD_QUANTUM
+        written[n_written] = k
+        n_written += 1
+    n_written = _spread_columns(
+        x, y, volume, h, active, held, vx, vy, rest_speed2, h_min, max_side,
+        x0, y0, dx, nrows, ncols, depth, deposit, cover, covered, written, n_written,
+    )  # fmt: skip
     # the depth over the part covered (zero where less than min_cover is)
     if with_cover:
         for j in range(n_written):
@@ -143,6 +256,94 @@ def _scatter_footprints(
             else:
                 covered[k] = 0.0
     return n_written
+
+
+#: The squares of columns held still, summed once and reused by every
+#: :func:`scatter_footprints` until one of them moves (:func:`hold_footprints`):
+#: fixed-point sums (:data:`HELD_QUANTUM` units, int64) of ``depth``,
+#: ``deposit``, ``cover`` and ``covered`` (the overlap times the height)
+#: at node, ``count``, the squares reaching each node, and ``written``, the
+#: nodes with at least one (as many as the layer's count); 40 B per node.
+HeldLayer = namedtuple("HeldLayer", "depth deposit cover covered count written")
+
+
+def held_layer(n_nodes):
+    """An empty :data:`HeldLayer` for a grid of ``n_nodes`` nodes (count 0)."""
+    sums = (np.zeros(n_nodes, dtype=np.int64) for _ in range(4))
+    return HeldLayer(
+        *sums, np.zeros(n_nodes, dtype=np.int32), np.empty(n_nodes, dtype=np.int32)
+    )
+
+
+def hold_footprints(
+    x, y, volume, h, take, *, grid_geometry, layer, n_held, vx, vy,
+    rest_speed=0.0, h_min=1e-3, max_side=math.inf, release=False,
+):  # fmt: skip
+    """Put the squares of the columns ``take`` into a held layer, or take
+    them out (``release``), in place.
+
+    The columns are spread as :func:`scatter_footprints` spreads them (the
+    deposit of those slower than ``rest_speed`` included), into fixed-point
+    sums: a later :func:`scatter_footprints` given ``held`` starts from them
+    instead of spreading those columns again, and a column released with
+    the position, volume, height and velocity it was held with leaves the
+    sums exactly as they were without it.
+
+    Parameters
+    ----------
+    x, y, volume, h, vx, vy : ndarray of float
+        The columns, as in :func:`scatter_footprints`.
+    take : ndarray of bool
+        Columns to hold (none of them held yet) or to release (all held).
+    layer : HeldLayer
+    n_held : int
+        The layer's count (0 for an empty one).
+    release : bool
+
+    Returns
+    -------
+    int
+        The layer's new count.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> layer = held_layer(9)
+    >>> x, y, v, hh = (np.array([a, b]) for a, b in
+    ...                ((2.0, 2.7), (2.0, 1.9), (8.0, 3.0), (2.0, 1.5)))
+    >>> still = np.zeros(2)
+    >>> kw = dict(grid_geometry=(0.0, 0.0, 2.0, 3, 3), layer=layer, vx=still,
+    ...           vy=still, rest_speed=0.01)
+    >>> n = hold_footprints(x, y, v, hh, np.array([True, True]), n_held=0, **kw)
+    >>> n = hold_footprints(x, y, v, hh, np.array([False, True]), n_held=n,
+    ...                     release=True, **kw)
+    >>> n, (layer.depth * HELD_QUANTUM).reshape(3, 3)[1].tolist()
+    (1, [0.0, 2.0, 0.0])
+    """
+    x0, y0, dx, nrows, ncols = grid_geometry
+    return int(
+        _hold_columns(
+            x, y, volume, h, take, -1 if release else 1, vx, vy,
+            float(rest_speed) ** 2, float(h_min), float(max_side),
+            x0, y0, dx, nrows, ncols, *layer, int(n_held),
+        )
+    )  # fmt: skip
+
+
+def clear_held(layer, n_held):
+    """Empty a held layer in place (its listed nodes zeroed); returns 0."""
+    nodes = layer.written[: int(n_held)]
+    for a in layer[:5]:
+        a[nodes] = 0
+    return 0
+
+
+def _deposit_args(x, deposit, vx, vy, caller):
+    if deposit is None:
+        return np.zeros(0), x, x
+    if vx is None or vy is None:
+        raise ValueError(f"{caller}: deposit needs vx and vy")
+    return deposit, vx, vy
 
 
 def scatter_footprints(
@@ -165,6 +366,9 @@ def scatter_footprints(
     max_side=math.inf,
     written=None,
     n_written=None,
+    held=None,
+    layer=None,
+    n_held=0,
 ):
     """Depth at node of columns spread over the area they cover, in place.
 
@@ -196,6 +400,12 @@ def scatter_footprints(
         previous call returned, it states that the outputs are zero at every
         other node, and only those nodes are cleared (the cost follows the
         flow, not the grid). Without it every node is cleared.
+    held : ndarray of bool, optional
+        Columns already summed in ``layer`` (:func:`hold_footprints`, with
+        ``n_held`` its count): they are not spread again, the layer's sums
+        are taken instead. The outputs equal those of spreading every
+        column to within :data:`HELD_QUANTUM` per square reaching a node
+        (the fixed point's rounding). Needs ``cover``.
 
     Returns
     -------
@@ -223,19 +433,39 @@ def scatter_footprints(
     1
     >>> depth.reshape(3, 3).tolist(), written[:1].tolist()
     ([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 0.0]], [4])
+
+    The same column held in a layer, a second one spread on top of it:
+
+    >>> geom = (0.0, 0.0, 2.0, 3, 3)
+    >>> x, y = np.array([2.0, 3.0]), np.array([2.0, 2.0])
+    >>> v, hh, still = np.array([8.0, 8.0]), np.array([2.0, 2.0]), np.zeros(2)
+    >>> layer = held_layer(9)
+    >>> held = np.array([True, False])
+    >>> n = hold_footprints(x, y, v, hh, held, grid_geometry=geom, layer=layer,
+    ...                     n_held=0, vx=still, vy=still)
+    >>> cover, over = np.zeros(9), np.zeros(9)
+    >>> _ = scatter_footprints(x, y, v, hh, np.ones(2, bool), grid_geometry=geom,
+    ...                        depth=depth, cover=cover, covered=over,
+    ...                        held=held, layer=layer, n_held=n)
+    >>> depth.reshape(3, 3)[1].tolist()
+    [0.0, 3.0, 1.0]
     """
     x0, y0, dx, nrows, ncols = grid_geometry
-    if deposit is None:
-        deposit = np.zeros(0)
-        vx = vy = x
-    elif vx is None or vy is None:
-        raise ValueError("scatter_footprints: deposit needs vx and vy")
+    deposit, vx, vy = _deposit_args(x, deposit, vx, vy, "scatter_footprints")
     if (cover is None) != (covered is None):
         raise ValueError("scatter_footprints: give both cover and covered, or neither")
     if cover is None:
         cover = covered = np.zeros(0)
     if n_written is not None and written is None:
         raise ValueError("scatter_footprints: n_written needs written")
+    if (held is None) != (layer is None):
+        raise ValueError("scatter_footprints: give both held and layer, or neither")
+    if held is None:
+        held = np.zeros(0, dtype=np.bool_)
+        layer = held_layer(0)
+        n_held = 0
+    elif cover.shape[0] == 0:
+        raise ValueError("scatter_footprints: a held layer needs cover and covered")
     if written is None:
         written = np.empty(depth.shape[0], dtype=np.int64)
     if written.shape[0] < depth.shape[0]:
@@ -246,10 +476,10 @@ def scatter_footprints(
         n_written = 0
     return int(
         _scatter_footprints(
-            x, y, volume, h, active, vx, vy,
+            x, y, volume, h, active, held, vx, vy,
             float(rest_speed) ** 2, float(h_min), float(max_side), float(min_cover),
             x0, y0, dx, nrows, ncols, depth, deposit, cover, covered,
-            written, int(n_written),
+            written, int(n_written), *layer[:4], layer.written, int(n_held),
         )
     )  # fmt: skip
 

@@ -1,6 +1,7 @@
 """The neighbour list with a skin, and the skipping of columns at rest."""
 
 import numpy as np
+import pytest
 
 from landlab_dipm import DepthIntegratedParticleMethod
 from landlab_dipm.kernels.cell_list import bin_particles, build_cell_list
@@ -73,10 +74,21 @@ def test_list_is_reused_and_resting_columns_skipped_alike(make_plane, make_patch
             getattr(a.particles, name), getattr(b.particles, name), rtol=0,
             atol=1e-9, err_msg=name,
         )  # fmt: skip
-    for field in ("landslide__max_flow_depth", "landslide__affected"):
+    # the grid passes took the deposit's squares from the held layer, and
+    # gave the fields the plain scatter gives, the grid holding the volume
+    assert a.held_columns == 0
+    assert b.held_columns > 0.5 * b.particles.size
+    for field in (
+        "landslide__flow_depth",
+        "landslide__deposit_thickness",
+        "landslide__max_flow_depth",
+        "landslide__affected",
+    ):
         np.testing.assert_allclose(
             a.grid.at_node[field], b.grid.at_node[field], rtol=0, atol=1e-9
         )
+    on_grid = b.grid.at_node["landslide__flow_depth"].sum() * b.grid.dx**2
+    assert on_grid == pytest.approx(b.particles.total_volume(), rel=1e-12)
 
 
 def test_block_test_never_keeps_a_list_that_misses_a_pair():
@@ -132,3 +144,52 @@ def test_neighbouring_blocks_closing_in_make_the_list_stale():
     assert blocks.block.tolist() == [0, 1]
     moved = x + [0.6, -0.6]
     assert not list_still_valid(moved, y, x, y, blocks=blocks, skin=1.0, d_lim=4.0)
+
+
+def _deposit_then_flow(make_plane, make_patch, skip, hold_after):
+    # A thin patch on the flat, at rest within a few steps, and a thick one
+    # up the 25 degree slope that runs down into it later.
+    grid = make_plane(shape=(30, 60), dx=10.0, slope_deg=25.0, flat_from=250.0)
+    low = make_patch(330.0, 150.0, 30.0, 5.0, 1.0)
+    high = make_patch(150.0, 150.0, 30.0, 5.0, 4.0, round_patch=True)
+    both = {k: np.concatenate([low[k], high[k]]) for k in low}
+
+    class Model(DepthIntegratedParticleMethod):
+        SKIP_RESTING = skip
+        HOLD_AFTER = hold_after
+
+    dipm = Model(grid, particles=both)
+    for _ in range(600):
+        dipm._substep(1.0)
+    return dipm
+
+
+def test_a_held_deposit_woken_by_a_later_flow(make_plane, make_patch):
+    plain = _deposit_then_flow(make_plane, make_patch, skip=False, hold_after=10)
+    kept = _deposit_then_flow(make_plane, make_patch, skip=True, hold_after=10**9)
+    held = _deposit_then_flow(make_plane, make_patch, skip=True, hold_after=10)
+    assert plain.held_columns == kept.held_columns == 0
+    assert held.released_held_columns > 0  # the flow woke the deposit
+    assert held.held_columns > 0
+    for name in ("x", "y", "vx", "vy", "h"):
+        np.testing.assert_array_equal(
+            getattr(held.particles, name), getattr(kept.particles, name), err_msg=name
+        )
+    for field in (
+        "landslide__flow_depth",
+        "landslide__deposit_thickness",
+        "landslide__max_flow_depth",
+        "landslide__max_speed",
+        "landslide__affected",
+    ):
+        for other in (plain, kept):
+            np.testing.assert_allclose(
+                held.grid.at_node[field], other.grid.at_node[field], rtol=0,
+                atol=1e-9, err_msg=field,
+            )  # fmt: skip
+    fa, fb = held.footprints(), kept.footprints()
+    assert fa.keys() == fb.keys()
+    for source in fa:
+        np.testing.assert_array_equal(fa[source], fb[source])
+    on_grid = held.grid.at_node["landslide__flow_depth"].sum() * 100.0
+    assert on_grid == pytest.approx(held.particles.total_volume(), rel=1e-12)
