@@ -299,10 +299,14 @@ class DepthIntegratedParticleMethod(Component):
     #: with an effect that does not say).
     SKIP_RESTING = True
 
+    #: Steps a column must have been skipped in a row before the grid passes
+    #: hold it: its square is summed once in a held layer
+    #: (:func:`~landlab_dipm.kernels.grid_fields.hold_footprints`) that every
+    #: step's scatter starts from, until the column is woken.
+    HOLD_AFTER = 10
+
     #: Per-column arrays the grid passes read of a column: an effect that may
     #: change one of them on a resting column keeps the held layer off.
-    HOLD_AFTER = 50
-
     _FOOTPRINT_STATE = ("x", "y", "volume", "h", "vx", "vy", "node", "source")
 
     #: Active columns per thread when ``threads`` is not given.
