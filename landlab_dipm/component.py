@@ -725,12 +725,7 @@ class DepthIntegratedParticleMethod(Component):
         a held column has been skipped every step since it was held)."""
         woken = np.greater(self._held, self._frozen, out=self._moving)
         if woken.any():
-            p = self._p
-            self._n_held = hold_footprints(
-                p.x, p.y, p.volume, p.h, woken, grid_geometry=self._geom,
-                layer=self._layer, n_held=self._n_held, vx=p.vx, vy=p.vy,
-                rest_speed=self._rest_speed, max_side=self._d_lim, release=True,
-            )  # fmt: skip
+            self._hold_squares(woken, release=True)
             np.logical_and(self._held, self._frozen, out=self._held)
             self._n_released += int(np.count_nonzero(woken))
 
@@ -750,13 +745,18 @@ class DepthIntegratedParticleMethod(Component):
         take = np.greater(streak, self.HOLD_AFTER, out=self._moving)
         np.greater(take, self._held, out=take)
         if take.any():
-            p = self._p
-            self._n_held = hold_footprints(
-                p.x, p.y, p.volume, p.h, take, grid_geometry=self._geom,
-                layer=self._layer, n_held=self._n_held, vx=p.vx, vy=p.vy,
-                rest_speed=self._rest_speed, max_side=self._d_lim,
-            )  # fmt: skip
+            self._hold_squares(take)
             np.logical_or(self._held, take, out=self._held)
+
+    def _hold_squares(self, take, release=False):
+        """Put the squares of the columns ``take`` into the held layer (or
+        take them out), as the scatter spreads them."""
+        p = self._p
+        self._n_held = hold_footprints(
+            p.x, p.y, p.volume, p.h, take, grid_geometry=self._geom,
+            layer=self._layer, n_held=self._n_held, vx=p.vx, vy=p.vy,
+            rest_speed=self._rest_speed, max_side=self._d_lim, release=release,
+        )  # fmt: skip
 
     def _fetch_fields(self):
         """The output fields, looked up once per ``run_one_step`` (not per step)."""

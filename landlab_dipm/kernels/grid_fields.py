@@ -59,6 +59,17 @@ def _side(volume, h, h_min, max_side, dx):
 
 
 @njit(cache=True, inline="always")
+def _column_square(volume, h, h_min, max_side, dx):
+    """Side (cell units) of a column's square, the depth ``v`` it gives a
+    cell per unit of overlap (m) and its height over the square (m)."""
+    side = _side(volume, h, h_min, max_side, dx)
+    inv_area = 1.0 / (dx * dx)
+    v = volume * inv_area / (side * side)
+    height = volume / (side * side * dx * dx)
+    return side, v, height
+
+
+@njit(cache=True, inline="always")
 def _square_cells(x, y, side, x0, y0, dx, nrows, ncols):
     """Centre ``(fx, fy)`` and half side (cell units) of a column's square,
     and the range of node cells it may overlap: ``c0..c1``, ``r0..r1``."""
@@ -128,13 +139,10 @@ def _spread_columns(
     # divided by the cover.
     with_deposit = deposit.shape[0] > 0
     with_skip = skip.shape[0] > 0
-    inv_area = 1.0 / (dx * dx)
     for i in range(x.shape[0]):
         if not take[i] or (with_skip and skip[i]):
             continue
-        side = _side(volume[i], h[i], h_min, max_side, dx)
-        v = volume[i] * inv_area / (side * side)
-        height = volume[i] / (side * side * dx * dx)
+        side, v, height = _column_square(volume[i], h[i], h_min, max_side, dx)
         at_rest = with_deposit and vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
         n_written = _spread_square(
             x[i], y[i], side, v, height, at_rest, x0, y0, dx, nrows, ncols,
@@ -170,14 +178,11 @@ def _hold_columns(
     # cell by cell as _spread_square spreads them, to the fixed-point sums;
     # count the squares at each node and keep written listing the nodes
     # with at least one.
-    inv_area = 1.0 / (dx * dx)
     removed = False
     for i in range(x.shape[0]):
         if not take[i]:
             continue
-        side = _side(volume[i], h[i], h_min, max_side, dx)
-        v = volume[i] * inv_area / (side * side)
-        height = volume[i] / (side * side * dx * dx)
+        side, v, height = _column_square(volume[i], h[i], h_min, max_side, dx)
         at_rest = vx[i] * vx[i] + vy[i] * vy[i] < rest_speed2
         fx, fy, half, c0, c1, r0, r1 = _square_cells(
             x[i], y[i], side, x0, y0, dx, nrows, ncols
@@ -338,14 +343,6 @@ def clear_held(layer, n_held):
     return 0
 
 
-def _deposit_args(x, deposit, vx, vy, caller):
-    if deposit is None:
-        return np.zeros(0), x, x
-    if vx is None or vy is None:
-        raise ValueError(f"{caller}: deposit needs vx and vy")
-    return deposit, vx, vy
-
-
 def scatter_footprints(
     x,
     y,
@@ -451,7 +448,11 @@ def scatter_footprints(
     [0.0, 3.0, 1.0]
     """
     x0, y0, dx, nrows, ncols = grid_geometry
-    deposit, vx, vy = _deposit_args(x, deposit, vx, vy, "scatter_footprints")
+    if deposit is None:
+        deposit = np.zeros(0)
+        vx = vy = x
+    elif vx is None or vy is None:
+        raise ValueError("scatter_footprints: deposit needs vx and vy")
     if (cover is None) != (covered is None):
         raise ValueError("scatter_footprints: give both cover and covered, or neither")
     if cover is None:
