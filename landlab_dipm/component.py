@@ -44,6 +44,7 @@ from .kernels.motion import (
 from .kernels.neighbours import (
     build_pair_list,
     displacement_blocks,
+    dormant_pairs,
     list_still_valid,
     resting_columns,
 )
@@ -557,6 +558,14 @@ class DepthIntegratedParticleMethod(Component):
         self._streak = np.zeros(n, dtype=np.int32)  # steps skipped in a row
         self._streak_spare = np.zeros(n, dtype=np.int32)
         self._n_held = clear_held(self._layer, self._n_held)
+        # the list's build left out the pairs of two columns held then
+        # (_pruned); those of the held columns woken since are listed apart
+        self._pruned = np.zeros(n, dtype=np.bool_)
+        self._listed = np.zeros(n, dtype=np.bool_)
+        self._extra = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+        self._n_extra = 0
+        self._pruning = False
+        self._cells = None
         self._can_freeze = False  # until an advance has set the velocities
         self._x_ref = np.zeros(n)
         self._y_ref = np.zeros(n)
@@ -645,9 +654,15 @@ class DepthIntegratedParticleMethod(Component):
         old = self._pairs  # its arrays are reused
         cells = self._sort_into_cells()  # reorders the arrays: fetch them after
         p = self._p
+        self._pruning = self._hold and bool(self._held.any())
         self._pairs = build_pair_list(
-            p.x, p.y, cells=cells, radius=self._list_radius(), out=old
-        )
+            p.x, p.y, cells=cells, radius=self._list_radius(),
+            skip=self._held if self._pruning else None, out=old,
+        )  # fmt: skip
+        self._cells = cells
+        self._pruned[:] = self._held if self._pruning else False
+        self._listed[:] = False
+        self._n_extra = 0
         self._x_ref[:] = p.x
         self._y_ref[:] = p.y
         self._blocks = displacement_blocks(
@@ -665,16 +680,18 @@ class DepthIntegratedParticleMethod(Component):
         if not self._pairs_valid():
             self._rebuild_pairs()
         p = self._p
+        extra = self._extra_pairs()
         if self._can_freeze and self._skip_resting:
             _, self._n_frozen = resting_columns(
                 p.vx, p.vy, p.active, pairs=self._pairs, rested=self._rested,
-                out=self._frozen,
+                extra=extra, out=self._frozen,
             )  # fmt: skip
         elif self._n_frozen:
             self._frozen[:] = False
             self._n_frozen = 0
-        if self._n_held:
+        if self._n_held or self._pruning:
             self._release_woken()
+            extra = self._extra_pairs()
         pair_interaction(
             p.x,
             p.y,
@@ -683,6 +700,7 @@ class DepthIntegratedParticleMethod(Component):
             pairs=self._pairs,
             active=p.active,
             frozen=self._frozen,
+            extra=extra,
             d0=self._d0,
             d_lim=self._d_lim,
             k0=self._k0,
@@ -719,12 +737,25 @@ class DepthIntegratedParticleMethod(Component):
             n_held=self._n_held,
         )  # fmt: skip
 
+    def _extra_pairs(self):
+        """The pairs of woken columns that the list's build left out."""
+        if not self._n_extra:
+            return None
+        return self._extra[0][: self._n_extra], self._extra[1][: self._n_extra]
+
     def _release_woken(self):
         """Take the held columns that are not skipped this step out of the
         held layer, before they move (their squares are still the held ones:
         a held column has been skipped every step since it was held)."""
         woken = np.greater(self._held, self._frozen, out=self._moving)
         if woken.any():
+            if self._pruning:
+                p = self._p
+                self._extra, self._n_extra = dormant_pairs(
+                    woken, p.x, p.y, cells=self._cells, radius=self._list_radius(),
+                    skip=self._pruned, listed=self._listed, out=self._extra,
+                    n_pairs=self._n_extra,
+                )  # fmt: skip
             self._hold_squares(woken, release=True)
             np.logical_and(self._held, self._frozen, out=self._held)
             self._n_released += int(np.count_nonzero(woken))

@@ -187,6 +187,44 @@ def _pair_forces(
                 h[i] += sh
 
 
+@njit(cache=True, fastmath=FASTMATH)
+def _extra_pair_forces(x, y, volume, h0, frozen, pair_a, pair_b, d_lim, ax, ay, h):
+    # Raw sums of pairs listed apart from the half list (serial, in list
+    # order, so the sums do not depend on the thread count); the same
+    # arithmetic as _pair_forces.
+    d_lim2 = d_lim * d_lim
+    inv_r = 1.0 / d_lim
+    for k in range(pair_a.shape[0]):
+        i = pair_a[k]
+        j = pair_b[k]
+        fi = frozen[i]
+        fj = frozen[j]
+        if fi and fj:
+            continue
+        dx = x[i] - x[j]
+        dy = y[i] - y[j]
+        r2 = dx * dx + dy * dy
+        if r2 < d_lim2:
+            r = math.sqrt(r2)
+            w = _wendland(r * inv_r)
+            vi = volume[i]
+            vj = volume[j]
+            fx = 0.0
+            fy = 0.0
+            if r > 0.0:
+                s = (h0[i] + h0[j]) * vi * vj / (vi + vj) * (d_lim - r) / r
+                fx = s * dx
+                fy = s * dy
+            if not fi:
+                ax[i] += fx
+                ay[i] += fy
+                h[i] += vj * w
+            if not fj:
+                ax[j] -= fx
+                ay[j] -= fy
+                h[j] += vi * w
+
+
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _reduce_halos(
     volume, active, frozen, bounds, halo_end, halo_off, force_coef, height_coef,
@@ -232,6 +270,7 @@ def pair_interaction(
     pairs=None,
     active=None,
     frozen=None,
+    extra=None,
     d0,
     d_lim,
     k0,
@@ -277,6 +316,10 @@ def pair_interaction(
         entries of ``out`` are left as they are (the values of the last
         call, which have not changed), and their pairs with one another are
         skipped.
+    extra : tuple of ndarray, optional
+        With ``pairs``: ``(a, b)``, pairs listed apart from ``pairs``
+        (:func:`~landlab_dipm.kernels.neighbours.dormant_pairs`), evaluated
+        after them.
     d0 : float
         Initial particle spacing ``d0`` (m).
     d_lim : float
@@ -341,6 +384,8 @@ def pair_interaction(
         x, y, volume, h0, active, frozen, pairs.start, pairs.nbr, pairs.bounds,
         pairs.halo_end, pairs.halo_off, d_lim, ax, ay, h, *work,
     )  # fmt: skip
+    if extra is not None and extra[0].shape[0]:
+        _extra_pair_forces(x, y, volume, h0, frozen, *extra, d_lim, ax, ay, h)
     _reduce_halos(
         volume, active, frozen, pairs.bounds, pairs.halo_end, pairs.halo_off,
         force_coef, height_coef, ax, ay, h, *work,

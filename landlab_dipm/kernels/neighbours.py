@@ -38,6 +38,7 @@ __all__ = [
     "PairList",
     "CHUNK_SIZE",
     "build_pair_list",
+    "dormant_pairs",
     "DisplacementBlocks",
     "displacement_blocks",
     "list_still_valid",
@@ -61,19 +62,38 @@ PairList = namedtuple("PairList", "start nbr bounds halo_end halo_off")
 SCAN_BLOCK = 1024
 
 
+@njit(cache=True, inline="always")
+def _window(c, ncx, ncy, kx, ky):
+    # row of cell c, and the columns and rows of cells its search covers
+    cy = c // ncx
+    cx = c - cy * ncx
+    return (
+        cy,
+        max(cx - kx, 0),
+        min(cx + kx, ncx - 1),
+        max(cy - ky, 0),
+        min(cy + ky, ncy - 1),
+    )
+
+
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _scan_pairs(
     x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, radius2,
-    block_off, start, nbr, used,
+    skip, live_cum, block_off, start, nbr, used,
 ):  # fmt: skip
     # One scan: block b writes the partners of its particles at
     # nbr[block_off[b]:block_off[b + 1]] (what does not fit is counted, not
     # written), their counts into start[i + 1] and its total into used[b].
     # With the particles in cell order (has_order False) only the rows from
     # the particle's own up are scanned, and its own row from the next
-    # particle on.
+    # particle on. Pairs of two skipped particles are left out (skip empty:
+    # none is); a skipped particle none of whose candidates is unskipped
+    # (live_cum[k]: unskipped particles before k, in cell order) is not
+    # scanned at all.
     n = x.shape[0]
     nblocks = block_off.shape[0] - 1
+    pruning = skip.shape[0] > 0
+    row_skip = pruning and not has_order
     for b in prange(nblocks):
         pos = block_off[b]
         end = block_off[b + 1]
@@ -82,15 +102,26 @@ def _scan_pairs(
             if c < 0:
                 start[i + 1] = 0
                 continue
-            cy = c // ncx
-            cx = c - cy * ncx
-            c_lo = max(cx - kx, 0)
-            c_hi = min(cx + kx, ncx - 1)
+            cy, c_lo, c_hi, row_lo, row_hi = _window(c, ncx, ncy, kx, ky)
+            if not has_order:
+                row_lo = cy
             xi = x[i]
             yi = y[i]
-            row_lo = max(cy - ky, 0) if has_order else cy
+            skip_i = pruning and skip[i]
+            if skip_i and row_skip:
+                live = 0
+                for row in range(row_lo, row_hi + 1):
+                    lo = cell_start[row * ncx + c_lo]
+                    hi = cell_start[row * ncx + c_hi + 1]
+                    if row == cy:
+                        lo = i + 1
+                    if hi > lo:
+                        live += live_cum[hi] - live_cum[lo]
+                if live == 0:
+                    start[i + 1] = 0
+                    continue
             count = 0
-            for row in range(row_lo, min(cy + ky, ncy - 1) + 1):
+            for row in range(row_lo, row_hi + 1):
                 lo = cell_start[row * ncx + c_lo]
                 hi = cell_start[row * ncx + c_hi + 1]
                 if not has_order and row == cy:
@@ -98,6 +129,8 @@ def _scan_pairs(
                 for k in range(lo, hi):
                     j = order[k] if has_order else k
                     if j <= i:
+                        continue
+                    if skip_i and skip[j]:
                         continue
                     dx = xi - x[j]
                     dy = yi - y[j]
@@ -154,7 +187,7 @@ def chunk_bounds(n, chunk_size=CHUNK_SIZE):
     return (np.arange(nchunks + 1, dtype=np.int64) * n) // nchunks
 
 
-def build_pair_list(x, y, *, cells, radius, chunk_size=CHUNK_SIZE, out=None):
+def build_pair_list(x, y, *, cells, radius, skip=None, chunk_size=CHUNK_SIZE, out=None):
     """Half list of the pairs closer than ``radius``, and its chunk layout.
 
     Parameters
@@ -170,6 +203,10 @@ def build_pair_list(x, y, *, cells, radius, chunk_size=CHUNK_SIZE, out=None):
         chunk.
     radius : float
         List radius (m): ``d_lim`` plus the skin.
+    skip : ndarray of bool, optional
+        Particles whose pairs with one another are left out (columns held
+        at rest: their forces on each other are not needed until one of
+        them is woken, and then :func:`dormant_pairs` lists them).
     out : PairList, optional
         A previous list whose arrays are reused when large enough.
 
@@ -212,11 +249,17 @@ def build_pair_list(x, y, *, cells, radius, chunk_size=CHUNK_SIZE, out=None):
     # second scan is rare).
     nbr = out.nbr if out is not None else np.empty(16 * n + 16, dtype=np.int32)
     share = np.arange(nblocks + 1, dtype=np.int64) * n // nblocks
+    if skip is None:
+        skip = np.zeros(0, dtype=np.bool_)
+        live_cum = np.zeros(0, dtype=np.int64)
+    else:
+        live_cum = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(~skip, out=live_cum[1:])
     for _ in range(2):
         block_off = share * (nbr.shape[0] // max(n, 1))
         _scan_pairs(
             x, y, cell_of, cell_start, order, has_order, ncx, ncy, kx, ky, r2,
-            block_off, start, nbr, used,
+            skip, live_cum, block_off, start, nbr, used,
         )  # fmt: skip
         if np.all(used <= np.diff(block_off)):
             break
@@ -233,6 +276,118 @@ def build_pair_list(x, y, *, cells, radius, chunk_size=CHUNK_SIZE, out=None):
     halo_off = np.zeros(bounds.shape[0], dtype=np.int64)
     np.cumsum(halo_end - bounds[1:], out=halo_off[1:])
     return PairList(start, nbr, bounds, halo_end, halo_off)
+
+
+@njit(cache=True)
+def _dormant_scan(
+    take, x, y, cell_of, cell_start, ncx, ncy, kx, ky, radius2, skip, listed,
+    pair_a, pair_b, n_pairs, write,
+):  # fmt: skip
+    # The pairs of two skipped particles that the list left out and that
+    # include a particle of take not yet listed (each pair once: a partner
+    # already listed has listed it). Counts them from n_pairs on; writes
+    # them (and marks the particles listed) only when write is set.
+    pos = n_pairs
+    for i in range(take.shape[0]):
+        if not (take[i] and skip[i]) or listed[i] or cell_of[i] < 0:
+            continue
+        _, c_lo, c_hi, row_lo, row_hi = _window(cell_of[i], ncx, ncy, kx, ky)
+        xi = x[i]
+        yi = y[i]
+        for row in range(row_lo, row_hi + 1):
+            lo = cell_start[row * ncx + c_lo]
+            hi = cell_start[row * ncx + c_hi + 1]
+            for j in range(lo, hi):
+                if j == i or not skip[j] or listed[j]:
+                    continue
+                dx = xi - x[j]
+                dy = yi - y[j]
+                if dx * dx + dy * dy < radius2:
+                    if write:
+                        pair_a[pos] = i
+                        pair_b[pos] = j
+                    pos += 1
+        if write:
+            listed[i] = True
+    return pos
+
+
+def dormant_pairs(take, x, y, *, cells, radius, skip, listed, out, n_pairs):
+    """The pairs a list built with ``skip`` left out, for woken particles.
+
+    A list built with :func:`build_pair_list` ``(skip=...)`` lacks the pairs
+    of two skipped particles. Where one of them is to take part again
+    (``take``: a held column woken), its left-out pairs are found here, on
+    the cells of that build: skipped particles have not moved since, so
+    the pairs are those the full list would hold. Each pair is listed once
+    (``listed`` marks the particles whose pairs are listed); the lists grow
+    as needed.
+
+    Parameters
+    ----------
+    take : ndarray of bool
+        Particles whose left-out pairs are wanted.
+    x, y : ndarray of float
+        Positions (m), in the cell order of the build.
+    cells : tuple
+        The ``cells`` the list was built from (particles in cell order).
+    radius : float
+        The list's radius (m).
+    skip : ndarray of bool
+        The ``skip`` of the build.
+    listed : ndarray of bool
+        In and out: particles whose left-out pairs are listed already
+        (all False after a build).
+    out : tuple of ndarray
+        ``(a, b)``, int64 arrays holding ``n_pairs`` pairs so far.
+    n_pairs : int
+
+    Returns
+    -------
+    (a, b) : tuple of ndarray
+        The arrays (new ones if they had to grow).
+    n_pairs : int
+        Pairs now listed.
+
+    Examples
+    --------
+    Three columns in a row, the first two skipped (held): the list keeps
+    only the pair (1, 2); once column 0 is woken, its pair with 1 is found:
+
+    >>> import numpy as np
+    >>> from landlab_dipm.kernels.cell_list import bin_particles, build_cell_list
+    >>> x = np.array([0.0, 1.0, 2.0]); y = np.zeros(3); on = np.ones(3, bool)
+    >>> cell_of = bin_particles(x, y, on, origin=(0.0, 0.0), cell_size=3.0,
+    ...                         shape=(1, 1))
+    >>> start, _ = build_cell_list(cell_of, 1)
+    >>> cells = (cell_of, start, None, 1, 1)
+    >>> held = np.array([True, True, False])
+    >>> pl = build_pair_list(x, y, cells=cells, radius=1.5, skip=held)
+    >>> [pl.nbr[pl.start[i]:pl.start[i + 1]].tolist() for i in range(3)]
+    [[], [2], []]
+    >>> none = np.zeros(0, np.int64)
+    >>> (a, b), n = dormant_pairs(held & [True, False, False], x, y, cells=cells,
+    ...     radius=1.5, skip=held, listed=np.zeros(3, bool), out=(none, none),
+    ...     n_pairs=0)
+    >>> a[:n].tolist(), b[:n].tolist()
+    ([0], [1])
+    """
+    cell_of, cell_start, order, ncx, ncy = cells[:5]
+    kx, ky = cells[5:] if len(cells) == 7 else (1, 1)
+    if order is not None:
+        raise ValueError("dormant_pairs: the particles must be in cell order")
+    a, b = out
+    args = (
+        take, x, y, cell_of, cell_start, ncx, ncy, kx, ky, float(radius) ** 2,
+        skip, listed,
+    )  # fmt: skip
+    need = _dormant_scan(*args, a, b, n_pairs, False)
+    if need > a.shape[0]:
+        size = need + need // 2 + 64
+        a = np.concatenate([a[:n_pairs], np.empty(size - n_pairs, np.int64)])
+        b = np.concatenate([b[:n_pairs], np.empty(size - n_pairs, np.int64)])
+    n_pairs = _dormant_scan(*args, a, b, n_pairs, True)
+    return (a, b), int(n_pairs)
 
 
 @njit(cache=True, parallel=True)
@@ -310,21 +465,29 @@ def _rest_forward(still, start, nbr, bounds, frozen):
 
 
 @njit(cache=True)
-def _wake_backward(still, active, start, nbr, frozen):
-    # a column that moved wakes the partners listed under it (serial: each
-    # write is a plain store, none races)
+def _wake_backward(still, active, start, nbr, pair_a, pair_b, frozen):
+    # a column that moved wakes the partners listed under it, and either
+    # column of an extra pair wakes the other (serial: each write is a plain
+    # store, none races)
     count = 0
     for i in range(still.shape[0]):
         if active[i] and not still[i]:
             for k in range(start[i], start[i + 1]):
                 frozen[nbr[k]] = False
+    for k in range(pair_a.shape[0]):
+        a = pair_a[k]
+        b = pair_b[k]
+        if not still[a]:
+            frozen[b] = False
+        if not still[b]:
+            frozen[a] = False
     for i in range(still.shape[0]):
         if frozen[i]:
             count += 1
     return count
 
 
-def resting_columns(vx, vy, active, *, pairs, rested, out=None):
+def resting_columns(vx, vy, active, *, pairs, rested, extra=None, out=None):
     """Columns at rest whose every listed neighbour is at rest too.
 
     A column whose velocity was exactly zero at the end of the last two
@@ -346,6 +509,9 @@ def resting_columns(vx, vy, active, *, pairs, rested, out=None):
         In: which columns were at rest after the step before (False for
         all the first time); out: which are at rest now. Keep it with the
         particles (reorder it with them).
+    extra : tuple of ndarray, optional
+        ``(a, b)``: pairs listed apart from ``pairs`` (from
+        :func:`dormant_pairs`), each a neighbour pair like those listed.
     out : ndarray of bool, optional
 
     Returns
@@ -377,7 +543,9 @@ def resting_columns(vx, vy, active, *, pairs, rested, out=None):
     still = np.empty(n, dtype=np.bool_)
     _still(vx, vy, active, rested, still)
     _rest_forward(still, pairs.start, pairs.nbr, pairs.bounds, out)
-    count = _wake_backward(still, active, pairs.start, pairs.nbr, out)
+    if extra is None:
+        extra = (np.zeros(0, dtype=np.int64),) * 2
+    count = _wake_backward(still, active, pairs.start, pairs.nbr, *extra, out)
     return out, int(count)
 
 

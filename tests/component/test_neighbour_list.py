@@ -146,7 +146,7 @@ def test_neighbouring_blocks_closing_in_make_the_list_stale():
     assert not list_still_valid(moved, y, x, y, blocks=blocks, skin=1.0, d_lim=4.0)
 
 
-def _deposit_then_flow(make_plane, make_patch, skip, hold_after):
+def _deposit_and_flow(make_plane, make_patch, skip, hold_after):
     # A thin patch on the flat, at rest within a few steps, and a thick one
     # up the 25 degree slope that runs down into it later.
     grid = make_plane(shape=(30, 60), dx=10.0, slope_deg=25.0, flat_from=250.0)
@@ -158,7 +158,11 @@ def _deposit_then_flow(make_plane, make_patch, skip, hold_after):
         SKIP_RESTING = skip
         HOLD_AFTER = hold_after
 
-    dipm = Model(grid, particles=both)
+    return Model(grid, particles=both)
+
+
+def _deposit_then_flow(make_plane, make_patch, skip, hold_after):
+    dipm = _deposit_and_flow(make_plane, make_patch, skip, hold_after)
     for _ in range(600):
         dipm._substep(1.0)
     return dipm
@@ -193,3 +197,23 @@ def test_a_held_deposit_woken_by_a_later_flow(make_plane, make_patch):
         np.testing.assert_array_equal(fa[source], fb[source])
     on_grid = held.grid.at_node["landslide__flow_depth"].sum() * 100.0
     assert on_grid == pytest.approx(held.particles.total_volume(), rel=1e-12)
+
+
+def test_woken_held_columns_feel_their_held_neighbours_at_every_step(
+    make_plane, make_patch
+):
+    # The list built while the deposit is held leaves out the pairs of two
+    # held columns; a column woken gets its pairs back before it moves.
+    # Stepped side by side with a run that never holds, the heights and
+    # interaction accelerations agree at every step, not only at the end.
+    held = _deposit_and_flow(make_plane, make_patch, True, 10)
+    kept = _deposit_and_flow(make_plane, make_patch, True, 10**9)
+    worst = 0.0
+    for _ in range(600):
+        held._substep(1.0)
+        kept._substep(1.0)
+        awake = ~held._frozen
+        for a, b in ((held.particles.h, kept.particles.h), (held._ax, kept._ax)):
+            worst = max(worst, float(np.max(np.abs(a - b)[awake], initial=0.0)))
+    assert held.released_held_columns > 0
+    assert worst < 1e-9
