@@ -1,27 +1,33 @@
 """Stable explicit time step.
 
-Two limits, the smaller wins:
+Two limits, the smaller wins; each bounds what can travel in one step to a
+fraction ``C`` (``courant``) of the particle spacing ``d0``:
 
-* advection (CFL): the displacement over the step, ``dt |v + dt_k a|``
-  with the kick ``dt_k = (dt_prev + dt) / 2`` of the leapfrog
-  (:mod:`.motion`), must not exceed ``C d0`` for any column:
+* advection (CFL): the displacement of a column over the step,
+  ``dt |v + dt_k a|`` with the kick ``dt_k = (dt_prev + dt) / 2`` of the
+  leapfrog (:mod:`.motion`), must not exceed ``C d0`` for any column:
   ``dt max|v| + dt dt_k max|a| <= C d0``, where ``max|a|`` bounds the
   acceleration (gravity plus the interaction just computed), so no column
-  moves more than a fraction ``C`` of the particle spacing per step whatever
-  it meets on the way (friction only slows it);
-* interaction stiffness: eq. 3 is a linear spring of stiffness
+  moves more than a fraction ``C`` of the spacing per step whatever it meets
+  on the way (friction only slows it);
+* the pair springs: eq. 3 is a linear spring of stiffness
   ``k = g (alpha/3) K0 max(h0) / d0**2`` per unit mass and neighbour; with at
   most ``N_nb`` neighbours the fastest oscillation has
-  ``omega**2 = N_nb k`` and the step obeys ``dt <= C / omega``.
+  ``omega**2 = N_nb k``, and no wave through the columns travels faster than
+  ``d0 omega / 2`` (a chain of springs: ``omega = 2 sqrt(k)`` at most, group
+  velocity ``d0 sqrt(k)`` at most). The step holds that wave to ``C d0`` too:
+  ``dt <= 2 C / omega``, so ``omega dt <= 0.5`` at the default ``C``, a
+  quarter of the leapfrog's stability limit ``omega dt < 2`` (12.6 steps per
+  period of the fastest oscillation).
 
 There is no shallow-water wave term ``sqrt(g h)``: no explicit force of the
 model depends on the current column height ``h`` (eq. 3 pushes with the
 initial height ``h0``; ``h`` enters only the implicit friction), so pressure
-travels through the columns at the speed of the pair springs, and a lattice
-of spacing ``d0`` carries no wave faster than ``d0 omega / 2``: the
-stiffness limit holds it to ``C d0 / 2`` per step (docs/theory.md, "Time
-step", with the runs that show the results unchanged without it).
-Friction is implicit (:mod:`.bed_friction`) and sets no limit.
+travels at the pair springs' speed, which the second limit bounds
+(docs/theory.md, "Time step", with the runs that show the results unchanged
+without the term and with the spring limit at ``2 C / omega`` rather than
+``C / omega``). Friction is implicit (:mod:`.bed_friction`) and sets no
+limit.
 """
 
 import math
@@ -142,5 +148,5 @@ def stable_time_step(
         dt = min(dt, reach / vmax)
     stiffness = gravity * alpha / 3.0 * k0 * h0_max / d0**2
     if stiffness > 0.0:
-        dt = min(dt, courant / math.sqrt(N_NEIGHBOURS_MAX * stiffness))
+        dt = min(dt, 2.0 * courant / math.sqrt(N_NEIGHBOURS_MAX * stiffness))
     return float(dt)

@@ -32,7 +32,7 @@ def test_stiffness_limit():
         dt_max=10.0,
     )
     k = 10.0 * 0.2 * 4.0 / 4.0
-    assert dt == pytest.approx(0.5 / math.sqrt(N_NEIGHBOURS_MAX * k))
+    assert dt == pytest.approx(2 * 0.5 / math.sqrt(N_NEIGHBOURS_MAX * k))
 
 
 def test_at_rest_uses_dt_max():
@@ -57,16 +57,16 @@ def test_acceleration_limit_bounds_the_leapfrog_displacement(dt_previous):
     assert dt * (4.0 + 10.0 * 0.5 * (dt_previous + dt)) == pytest.approx(1.0)
 
 
-def test_the_lattice_wave_is_slower_than_the_stiffness_limit_allows():
+def test_the_lattice_wave_moves_no_farther_per_step_than_a_column_may():
     """The fastest wave of a chain of columns joined by eq. 3's springs.
 
     A chain of spacing ``d`` and spring ``k`` per unit mass has the modes
     ``omega(q) = 2 sqrt(k) |sin(q d / 2)|`` and the group velocity
-    ``d sqrt(k) cos(q d / 2) <= d sqrt(k)``. With the stiffness limit
-    ``dt <= C / sqrt(N k)`` a wave crosses at most ``C d / sqrt(N)`` per step,
-    under the ``C d0`` the advection limit grants a column: the step needs no
-    ``sqrt(g h)`` term of its own (here ``d = 0.8 d0``, the compressed
-    lattice of ``N_NEIGHBOURS_MAX``).
+    ``d sqrt(k) cos(q d / 2) <= d sqrt(k)``. With the spring limit
+    ``dt <= 2 C / sqrt(N k)`` a wave crosses at most ``2 C d / sqrt(N)`` per
+    step, within the ``C d0`` the advection limit grants a column (here
+    ``d = 0.8 d0``, the compressed lattice of ``N_NEIGHBOURS_MAX``), and
+    ``omega dt`` stays a quarter of the leapfrog's limit 2.
     """
     d0, h0, g = 5.0, 10.0, 9.81
     k = g * 0.6 / 3.0 * 0.5 * h0 / d0**2
@@ -76,4 +76,5 @@ def test_the_lattice_wave_is_slower_than_the_stiffness_limit_allows():
     )  # fmt: skip
     q = np.linspace(1e-6, math.pi / (0.8 * d0), 2001)
     group = 0.8 * d0 * math.sqrt(k) * np.cos(q * 0.8 * d0 / 2.0)
-    assert group.max() * dt <= 0.25 * d0 / math.sqrt(N_NEIGHBOURS_MAX) + 1e-12
+    assert group.max() * dt <= 0.25 * d0 + 1e-12
+    assert math.sqrt(N_NEIGHBOURS_MAX * k) * dt == pytest.approx(0.5)
