@@ -89,8 +89,9 @@ def bytes_per_column(dipm):
 
     Everything sized by the particle count: the particle arrays and the
     spares their reorder swaps with, the interaction and sort buffers, the
-    reference positions, the resting flags (held ones and their streaks) and
-    the neighbour list with its halos.
+    reference positions, the resting flags (held ones and their streaks, the
+    list's pruned and found-back flags and pairs) and the neighbour list with
+    its halos.
     """
     p = dipm.particles
     arrays = list(p.arrays.values()) + list(p.__dict__.get("_spare", {}).values())
@@ -98,6 +99,7 @@ def bytes_per_column(dipm):
     arrays += [dipm._status, dipm._x_ref, dipm._y_ref, *dipm._halo]
     arrays += [dipm._f_spare, dipm._frozen, dipm._moving, dipm._rested]
     arrays += [dipm._held, dipm._streak, dipm._streak_spare]
+    arrays += [dipm._pruned, dipm._listed, *dipm._extra]
     if dipm._pairs is not None:
         arrays += [dipm._pairs.start, dipm._pairs.nbr]
     return sum(a.nbytes for a in arrays) / p.size
