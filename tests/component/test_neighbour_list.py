@@ -175,10 +175,13 @@ def test_a_held_deposit_woken_by_a_later_flow(make_plane, make_patch):
     assert plain.held_columns == kept.held_columns == 0
     assert held.released_held_columns > 0  # the flow woke the deposit
     assert held.held_columns > 0
+    # a woken column's sums add the pairs found back after its listed ones
+    # (docs/theory.md, "Neighbour search"): equal but for the last bits
     for name in ("x", "y", "vx", "vy", "h"):
-        np.testing.assert_array_equal(
-            getattr(held.particles, name), getattr(kept.particles, name), err_msg=name
-        )
+        np.testing.assert_allclose(
+            getattr(held.particles, name), getattr(kept.particles, name),
+            rtol=1e-12, atol=1e-12, err_msg=name,
+        )  # fmt: skip
     for field in (
         "landslide__flow_depth",
         "landslide__deposit_thickness",
