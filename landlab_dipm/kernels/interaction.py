@@ -114,6 +114,16 @@ def hex_kernel_sum(d0, support):
     return float(a0 * wendland_c2(np.hypot(off[:, 0], off[:, 1]), support).sum())
 
 
+@njit(cache=True, fastmath=FASTMATH, inline="always")
+def _pair_force(dx, dy, r, vi, vj, h0i, h0j, d_lim):
+    # eq. 3 times the pair weight: (h0_i + h0_j)/2 * 2 V_i V_j/(V_i + V_j),
+    # along (dx, dy) from j to i; zero for coincident columns
+    if r > 0.0:
+        s = (h0i + h0j) * vi * vj / (vi + vj) * (d_lim - r) / r
+        return s * dx, s * dy
+    return 0.0, 0.0
+
+
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
 def _pair_forces(
     x, y, volume, h0, active, frozen, start, nbr, bounds, halo_end, halo_off,
@@ -163,15 +173,9 @@ def _pair_forces(
                     w = _wendland(r * inv_r)
                     vj = volume[j]
                     sh += vj * w
-                    fx = 0.0
-                    fy = 0.0
-                    if r > 0.0:
-                        # f_ij * weight: (h0_i + h0_j)/2 * 2 V_i V_j/(V_i + V_j)
-                        s = (h0i + h0[j]) * vi * vj / (vi + vj) * (d_lim - r) / r
-                        fx = s * dx
-                        fy = s * dy
-                        sx += fx
-                        sy += fy
+                    fx, fy = _pair_force(dx, dy, r, vi, vj, h0i, h0[j], d_lim)
+                    sx += fx
+                    sy += fy
                     if not fj:
                         if j < hi:
                             ax[j] -= fx
@@ -190,8 +194,7 @@ def _pair_forces(
 @njit(cache=True, fastmath=FASTMATH)
 def _extra_pair_forces(x, y, volume, h0, frozen, pair_a, pair_b, d_lim, ax, ay, h):
     # Raw sums of pairs listed apart from the half list (serial, in list
-    # order, so the sums do not depend on the thread count); the same
-    # arithmetic as _pair_forces.
+    # order, so the sums do not depend on the thread count).
     d_lim2 = d_lim * d_lim
     inv_r = 1.0 / d_lim
     for k in range(pair_a.shape[0]):
@@ -209,12 +212,7 @@ def _extra_pair_forces(x, y, volume, h0, frozen, pair_a, pair_b, d_lim, ax, ay, 
             w = _wendland(r * inv_r)
             vi = volume[i]
             vj = volume[j]
-            fx = 0.0
-            fy = 0.0
-            if r > 0.0:
-                s = (h0[i] + h0[j]) * vi * vj / (vi + vj) * (d_lim - r) / r
-                fx = s * dx
-                fy = s * dy
+            fx, fy = _pair_force(dx, dy, r, vi, vj, h0[i], h0[j], d_lim)
             if not fi:
                 ax[i] += fx
                 ay[i] += fy
